@@ -1,0 +1,63 @@
+# Graphics Gems III in JAX — every command creates and reuses a local virtual environment (.venv).
+# Needs only Python >= 3.11 and make.
+
+PYTHON ?= python3
+VENV   ?= .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-stamp
+LOCK   := requirements/lock.txt
+
+# Headless, deterministic defaults (a reader's own shell may override them).
+export JAX_PLATFORMS ?= cpu
+export PYVISTA_OFF_SCREEN ?= true
+export MPLBACKEND ?= Agg
+export PYTHONHASHSEED ?= 0
+
+.PHONY: help env test test-unit test-notebooks book lab bench lock clean
+
+help:
+	@echo "make test   - run every test (unit tests, benchmarks at tiny size, nbval over every notebook)"
+	@echo "make book   - build the Jupyter Book into _build/html (warnings are errors)"
+	@echo "make lab    - open the notebooks in JupyterLab with the gems package importable"
+	@echo "make bench  - run the benchmarks at full size and print the tables"
+	@echo "make lock   - refresh requirements/lock.txt from a fresh resolve of pyproject.toml"
+
+$(STAMP): pyproject.toml $(LOCK)
+	$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "Python 3.11+ is needed, found " + sys.version'
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -c $(LOCK) -e '.[dev]'
+	touch $(STAMP)
+
+env: $(STAMP)
+
+test: $(STAMP)
+	$(BIN)/python -m pytest tests book --nbval --nbval-current-env \
+		--nbval-sanitize-with nbval_sanitize.cfg --nbval-cell-timeout 600 -p no:cacheprovider
+
+test-unit: $(STAMP)
+	$(BIN)/python -m pytest tests -p no:cacheprovider
+
+test-notebooks: $(STAMP)
+	$(BIN)/python -m pytest book --nbval --nbval-current-env \
+		--nbval-sanitize-with nbval_sanitize.cfg --nbval-cell-timeout 600 -p no:cacheprovider
+
+book: $(STAMP)
+	$(BIN)/jupyter-book build . --warningiserror --nitpick --keep-going
+	@echo "The book is in _build/html/index.html"
+
+lab: $(STAMP)
+	$(BIN)/jupyter lab book
+
+bench: $(STAMP)
+	$(BIN)/python -m benchmarks
+
+lock:
+	rm -rf .lock-venv && $(PYTHON) -m venv .lock-venv
+	.lock-venv/bin/python -m pip install --quiet --upgrade pip
+	.lock-venv/bin/python -m pip install --quiet -e '.[dev]'
+	.lock-venv/bin/python -m pip freeze --exclude-editable | grep -v '^gems' > $(LOCK)
+	rm -rf .lock-venv
+
+clean:
+	rm -rf _build .pytest_cache

@@ -1,0 +1,18 @@
+# Table of contents. One file per gem, grouped by the book's seven parts.
+format: jb-book
+root: book/preface
+parts:
+  - caption: Front matter
+    chapters:
+      - file: book/conventions
+  - caption: "Part III: Modeling and transformations"
+    chapters:
+      - file: book/part3_modeling/index
+        sections:
+          - file: book/part3_modeling/iii_1_quaternion_spins
+          - file: book/part3_modeling/iii_4_arvo_random_rotations
+          - file: book/part3_modeling/iii_6_uniform_random_rotations
+          - file: book/part3_modeling/iii_8_superquadrics
+  - caption: Back matter
+    chapters:
+      - file: book/bibliography

@@ -1,0 +1,1 @@
+"""Graphics Gems III, re-derived in JAX."""

@@ -1,0 +1,1 @@
+"""Part I of Graphics Gems III: image processing (chapters to come)."""

@@ -1,0 +1,1 @@
+"""Part II of Graphics Gems III: numerical and programming techniques (chapters to come)."""

@@ -1,0 +1,1 @@
+"""Part VI of Graphics Gems III: ray tracing and radiosity (chapters to come)."""

@@ -1,0 +1,1 @@
+"""Part VII of Graphics Gems III: rendering (chapters to come)."""

@@ -1,0 +1,1 @@
+"""Part III of Graphics Gems III: modeling and transformations."""
