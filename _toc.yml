@@ -10,8 +10,12 @@ parts:
       - file: book/part3_modeling/index
         sections:
           - file: book/part3_modeling/iii_1_quaternion_spins
+          - file: book/part3_modeling/iii_2_projective_decomposition
+          - file: book/part3_modeling/iii_3_affine_decomposition
           - file: book/part3_modeling/iii_4_arvo_random_rotations
+          - file: book/part3_modeling/iii_5_keyframing
           - file: book/part3_modeling/iii_6_uniform_random_rotations
+          - file: book/part3_modeling/iii_7_bezier_interpolation
           - file: book/part3_modeling/iii_8_superquadrics
   - caption: Back matter
     chapters:

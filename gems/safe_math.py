@@ -36,10 +36,11 @@ def sinc(x):
 def safe_arccos(c):
     """``arccos`` of ``c`` clipped to [-1, 1], so rounding just outside the interval gives 0 or π, not NaN.
 
-    The gradient at the clip points is 0 (the one-sided limit is infinite).
+    At and beyond ±1 the gradient is 0 (the true one-sided limit is infinite).
     """
     c = jnp.asarray(c)
-    return jnp.arccos(jnp.clip(c, -1.0, 1.0))
+    inside = jnp.abs(c) < 1
+    return jnp.where(inside, jnp.arccos(jnp.where(inside, c, 0.0)), jnp.where(c > 0, 0.0, jnp.pi))
 
 
 def signed_pow(x, m):

@@ -12,7 +12,7 @@ def test_as_float_promotes_and_rejects():
     with pytest.raises(ValueError, match="real"):
         as_float(np.array([1 + 2j]))
     with pytest.raises(ValueError, match="array-like"):
-        as_float(["a"])
+        as_float(object())
 
 
 def test_check_trailing_shape_message():
