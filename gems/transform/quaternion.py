@@ -16,7 +16,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from gems._validate import as_float, check_trailing_shape
+from gems._validate import as_float, check_integer, check_trailing_shape, check_values
 from gems.safe_math import safe_norm, sinc
 
 __all__ = [
@@ -37,6 +37,9 @@ __all__ = [
     "exp",
     "log",
     "power",
+    "slerp",
+    "slerp_exp",
+    "angular_velocity",
 ]
 
 
@@ -230,3 +233,238 @@ def power(q, t) -> jax.Array:
     """``q**t = exp(t log q)`` for unit ``q``; ``t`` (``(...)``) broadcasts against the batch."""
     t = as_float(t, "t")
     return exp(t[..., None] * log(q))
+
+
+# ---------------------------------------------------------------------------------------------
+# Spherical linear interpolation with extra spins (GG III.1, Morrison, pp. 96-97)
+# ---------------------------------------------------------------------------------------------
+
+#: Below ``sin θ <= _SPIN_AXIS_ULPS * eps`` the two keys are the same orientation at working
+#: precision: they define no axis, and extra spins are dropped (see :func:`slerp`).
+_SPIN_AXIS_ULPS = 8.0
+
+
+def _sincospi(x):
+    """``(sin πx, cos πx)`` with the argument reduced exactly, so both are exact at half-integers.
+
+    ``x = n/2 + r`` with ``n = round(2x)`` and ``|r| <= 1/4`` (the subtraction is exact), then the
+    quadrant ``n mod 4`` picks ``±sin πr`` or ``±cos πr``. At an integer ``x = k`` this gives
+    ``sin = 0`` and ``cos = (-1)^k`` exactly, which is what makes ``slerp(..., t=1)`` land on
+    ``(-1)^k q1`` to the last bit. Differentiable: ``round`` contributes a zero derivative.
+    """
+    n = jnp.round(2.0 * x)
+    r = x - 0.5 * n
+    m = n - 4.0 * jnp.floor(0.25 * n)
+    s, c = jnp.sin(jnp.pi * r), jnp.cos(jnp.pi * r)
+    sin = jnp.where(m == 0, s, jnp.where(m == 1, c, jnp.where(m == 2, -s, -c)))
+    cos = jnp.where(m == 0, c, jnp.where(m == 1, -s, jnp.where(m == 2, -c, s)))
+    return sin, cos
+
+
+def _spin_args(q0, q1, spins, t=None):
+    """Validate and promote the arguments of the slerp family; return arrays of one float dtype."""
+    q0, q1 = _q(q0, "q0"), _q(q1, "q1")
+    check_integer(spins, "spins")
+    k = jnp.asarray(spins)
+    floats = [q0, q1] if t is None else [q0, q1, as_float(t, "t")]
+    dtype = jnp.result_type(*floats)
+    shapes = [q0.shape[:-1], q1.shape[:-1], k.shape] + ([] if t is None else [jnp.shape(floats[2])])
+    try:
+        jnp.broadcast_shapes(*shapes)
+    except ValueError as err:
+        raise ValueError(
+            f"the batch shapes of q0 {q0.shape[:-1]}, q1 {q1.shape[:-1]}, spins {k.shape}"
+            + ("" if t is None else f" and t {jnp.shape(floats[2])}")
+            + " do not broadcast together"
+        ) from err
+    for name, q in (("q0", q0), ("q1", q1)):
+        check_values(lambda n: n > 0, jnp.sum(q * q, axis=-1), f"{name} must be nonzero quaternions (they are normalised)")
+    out = [q0.astype(dtype), q1.astype(dtype), k.astype(dtype)]
+    if t is not None:
+        out.append(floats[2].astype(dtype))
+    return out
+
+
+def _spin_frame(q0, q1):
+    """Everything about a pair of keys that does not depend on ``t``, computed once per pair.
+
+    With ``B = ±q1`` on the hemisphere of ``A = q0`` (so ``A·B >= 0``), ``a = A/|A|`` and
+    ``b = B/|B|``, the path lies on the great circle through ``a`` and ``b``. Its tangents are the
+    components of the difference ``D = B - A`` orthogonal to ``a`` and to ``b``: ``D`` is computed
+    without cancellation error (a floating-point difference is exact to rounding *of the result*),
+    so the tangent, and with it the spin axis, is accurate to a few ulps even when θ is tiny, where
+    the gem's two-term formula loses ``eps/θ``. Returns ``a, b, Pa, Pb, theta, deg`` with
+    ``Pa = ⊥_a(D)/|B|``, ``Pb = ⊥_b(-D)/|A|`` (both of length sin θ) and ``deg`` true where sin θ is
+    at rounding level (no spin axis).
+    """
+    c = jnp.sum(q0 * q1, axis=-1)
+    B = jnp.where((c < 0)[..., None], -q1, q1)
+    A = q0
+    nA = jnp.sqrt(jnp.sum(A * A, axis=-1))
+    nB = jnp.sqrt(jnp.sum(B * B, axis=-1))
+    a, b = A / nA[..., None], B / nB[..., None]
+    D = B - A
+    Pa = D - jnp.sum(a * D, axis=-1, keepdims=True) * a  # ⊥_a(B - A) = ⊥_a(B), length |B| sin θ
+    Pb = jnp.sum(b * D, axis=-1, keepdims=True) * b - D  # ⊥_b(A - B) = ⊥_b(A), length |A| sin θ
+    sa = safe_norm(Pa)
+    theta = jnp.arctan2(sa, jnp.sum(a * B, axis=-1))  # in [0, π/2]
+    deg = sa <= _SPIN_AXIS_ULPS * jnp.finfo(A.dtype).eps * nB
+    return a, b, Pa / nB[..., None], Pb / nA[..., None], theta, deg
+
+
+def _unit(P, deg):
+    """``P/|P|``, or 0 where the pair is degenerate (double where: finite gradients at P = 0)."""
+    n = safe_norm(P)
+    return P / jnp.where(deg | (n == 0), 1.0, n)[..., None]
+
+
+def slerp(q0, q1, t, spins=0) -> jax.Array:
+    """Spherical linear interpolation from ``q0`` to ``q1`` with ``spins`` extra revolutions.
+
+    Morrison's spin-slerp (GG III.1, pp. 96-97): the shorter arc of Shoemake's slerp, plus ``k``
+    whole extra turns about the same axis, traversed at constant angular speed.
+
+    Parameters
+    ----------
+    q0, q1 : array_like, shape ``(..., 4)``
+        Start and end orientations, scalar first ``(w, x, y, z)``. They are normalised here (a
+        drifted key is fine); the zero quaternion raises ``ValueError`` (NaN under ``jit``).
+    t : array_like, shape ``(...)``
+        Interpolation parameter: ``t = 0`` gives ``q0``, ``t = 1`` the end key; values outside
+        ``[0, 1]`` extrapolate along the same great circle.
+    spins : int or integer array, shape ``(...)``
+        Extra revolutions ``k``: ``0`` is the shortest path, ``k > 0`` adds ``k`` full turns in the
+        same sense, ``k = -1`` goes the long way round, ``k <= -2`` adds turns in the opposite sense.
+        Non-integers raise ``ValueError`` (a fractional ``k`` would miss the end key); under ``jit``
+        an integer dtype is required (checked on the dtype, since values cannot be seen).
+
+    Returns
+    -------
+    q : jax.Array, shape ``broadcast(q0.shape[:-1], q1.shape[:-1], t.shape, spins.shape) + (4,)``
+        Unit quaternions. The batch shapes of ``q0``, ``q1``, ``t`` and ``spins`` broadcast by NumPy
+        rules: one pair ``(4,)`` with ``t`` of shape ``(T,)`` gives a path ``(T, 4)``; ``N`` pairs
+        ``(N, 4)`` with ``t[:, None]`` of shape ``(T, 1)`` give ``(T, N, 4)``.
+
+    Notes
+    -----
+    Let ``B = q1`` if ``q0·q1 >= 0`` and ``B = -q1`` otherwise (the same orientation on the
+    hemisphere of ``A = q0``, so the path is the shorter one: the C code's ``bflip``), ``θ`` the
+    angle between ``A`` and ``B`` on S³ (``0 <= θ <= π/2``) and ``φ = θ + kπ``. Then
+
+    ``q(t) = [sin(θ - tφ) A + sin(tφ) B] / sin θ = A ⊗ exp(tφ û),   A* ⊗ B = exp(θ û)``,
+
+    a great circle of S³ run at constant speed ``|φ|``: the body turns about the fixed axis ``û``
+    (body frame) through the 3-D angle ``2tφ``, i.e. ``2θ + 2kπ`` in all. ``q(1) = (-1)^k B``:
+    the same orientation as ``q1``, reached after ``k`` extra turns.
+
+    The implementation evaluates the equivalent form ``q(t) = cos(tφ) a + sin(tφ) p`` with the
+    unit tangent ``p`` obtained from the difference ``B - A`` (accurate even for tiny θ, where the
+    two-term formula's cancelling ``1/sin θ`` weights lose ``eps/θ``), splits ``tφ = tθ + π tk``
+    with an exact ``sin πx``/``cos πx``, and for ``t > 1/2`` runs the same circle backwards from
+    the end key. Consequences: ``q(0)`` is ``q0/|q0|`` and ``q(1)`` is ``(-1)^k B/|B|`` to the last
+    bit, the norm is 1 to a few ulps, and the float32 error stays at a few ulps (times ``|k|``) for
+    every θ, instead of growing like ``eps/θ`` as the book's formula does.
+
+    *Degenerate keys.* For ``k = 0`` the path is smooth in ``q0``, ``q1`` and ``t`` everywhere,
+    including ``q0 = ±q1`` (where it is the constant ``q0``); the ``sin(tθ)/sin θ`` weight is
+    evaluated as ``t sinc(tθ)/sinc θ``, so values and gradients are finite and correct there.
+    With ``k != 0`` and ``q0 = ±q1`` there is no axis to spin about and the limit does not exist
+    (it depends on the direction from which ``q1`` approaches ``q0``). Spins are then dropped and
+    the path is the constant ``q0``, but only when ``sin θ <= 8 eps`` (θ below ~9.5e-7 rad in
+    float32, 1.8e-15 in float64): where the keys agree to rounding. ``quatspin.c`` drops them
+    below ``1 - cos θ < 1e-6`` (θ < 1.4e-3 rad, a 0.16° turn), and also returns an unnormalised
+    lerp there; here every separation that is visible in the data keeps its spins. Gradients are
+    finite everywhere (double ``where``).
+
+    At ``q0·q1 = 0`` (orientations 180° apart) ``B = q1`` is used: all paths have the same length
+    and the spin axis is well defined. The hemisphere choice is discontinuous there, as it must be.
+
+    References
+    ----------
+    J. Morrison, "Quaternion interpolation with extra spins", Graphics Gems III (1992), pp. 96-97.
+    K. Shoemake, "Animating rotation with quaternion curves", SIGGRAPH (1985).
+
+    Examples
+    --------
+    >>> import jax.numpy as jnp
+    >>> from gems.transform.quaternion import from_axis_angle, slerp
+    >>> a = jnp.array([1.0, 0.0, 0.0, 0.0])
+    >>> b = from_axis_angle(jnp.array([0.0, 0.0, 1.0]), jnp.pi / 4)
+    >>> path = slerp(a, b, jnp.linspace(0, 1, 5), spins=1)   # 45° plus one full turn about z
+    >>> path.shape
+    (5, 4)
+    """
+    q0, q1, k, t = _spin_args(q0, q1, spins, t)
+    a, b, Pa, Pb, theta, deg = _spin_frame(q0, q1)
+    k = jnp.where(deg, 0.0, k)  # no axis: no spins
+    near = t <= 0.5  # evaluate from the nearer key: the end key is then hit exactly
+    tau = jnp.where(near, t, 1.0 - t)
+    x = jnp.where(near[..., None], a, b)
+    P = jnp.where(near[..., None], Pa, Pb)
+    U = jnp.where(near[..., None], _unit(Pa, deg), _unit(Pb, deg))
+    sign = jnp.where(near, 1.0, _sincospi(k)[1])  # (-1)^k on the way back from the end key
+    spi, cpi = _sincospi(tau * k)
+    st, ct = jnp.sin(tau * theta), jnp.cos(tau * theta)
+    # cos(τφ) and sin(τφ)·p, with sin(τθ)/sin θ written as τ sinc(τθ)/sinc θ (smooth at θ = 0)
+    cos_phi = ct * cpi - st * spi
+    w_small = tau * sinc(tau * theta) / sinc(theta) * cpi
+    q = cos_phi[..., None] * x + w_small[..., None] * P + (ct * spi)[..., None] * U
+    return sign[..., None] * q
+
+
+def slerp_exp(q0, q1, t, spins=0) -> jax.Array:
+    """Spin-slerp in exponential form, ``A ⊗ exp(t (θ + kπ)/θ · log(A* ⊗ B))``: a reference.
+
+    Same arguments, broadcasting, hemisphere rule and degenerate-key rule as :func:`slerp`, but
+    built from the group operations (:func:`multiply`, :func:`log`, :func:`exp`), so it is an
+    independent check of the two-term formula and of the identity proved in the III.1 chapter:
+    ``Slerp(A, B, k; t) = A exp(t φ û)`` with ``A* B = exp(θ û)`` and ``φ = θ + kπ``. Its
+    accuracy for small θ with ``k != 0`` is that of ``log`` near the identity (about ``eps/θ``
+    relative in the axis); use :func:`slerp` in production.
+
+    Returns
+    -------
+    q : jax.Array, shape ``broadcast(...) + (4,)``
+        As :func:`slerp`; equal to it to rounding.
+    """
+    q0, q1, k, t = _spin_args(q0, q1, spins, t)
+    a = normalize(q0)
+    b = normalize(jnp.where((jnp.sum(q0 * q1, axis=-1) < 0)[..., None], -q1, q1))
+    v = log(multiply(conjugate(a), b))[..., 1:]  # θ û, θ in [0, π/2]
+    theta = safe_norm(v)
+    deg = jnp.sin(theta) <= _SPIN_AXIS_ULPS * jnp.finfo(q0.dtype).eps
+    scale = 1.0 + jnp.where(deg, 0.0, k * jnp.pi / jnp.where(deg, 1.0, theta))  # φ/θ
+    w = (t * scale)[..., None] * v
+    return multiply(a, exp(jnp.concatenate([jnp.zeros_like(w[..., :1]), w], axis=-1)))
+
+
+def angular_velocity(q0, q1, spins=0, frame: str = "world") -> jax.Array:
+    """Angular velocity of the spin-slerp path, ``(..., 3)`` in radians per unit of ``t``.
+
+    The path ``q(t) = A ⊗ exp(tφ û)`` turns at the constant rate ``2φ = 2(θ + kπ)`` about a fixed
+    axis, so the angular velocity is the same at every ``t``: ``ω_body = 2 vec(q* ⊗ dq/dt) = 2φ û``
+    in the body frame and ``ω_world = 2 vec(dq/dt ⊗ q*) = 2φ R(A) û`` in the world frame (both
+    constant along the path). Its norm ``2|θ + kπ|`` is the 3-D angle turned in all.
+
+    Parameters
+    ----------
+    q0, q1 : array_like, shape ``(..., 4)``
+        Keys, as in :func:`slerp`.
+    spins : int or integer array, shape ``(...)``
+        Extra revolutions, as in :func:`slerp` (dropped for degenerate keys, where ω is then 0).
+    frame : {"world", "body"}
+        Express ω in world coordinates (``v_world = R(q) v_body``) or in the body's own frame.
+
+    Returns
+    -------
+    omega : jax.Array, shape ``broadcast(q0.shape[:-1], q1.shape[:-1], spins.shape) + (3,)``
+    """
+    if frame not in ("world", "body"):
+        raise ValueError(f'frame must be "world" or "body", got {frame!r}')
+    q0, q1, k = _spin_args(q0, q1, spins)
+    a, _, Pa, _, theta, deg = _spin_frame(q0, q1)
+    k = jnp.where(deg, 0.0, k)
+    # dq/dt at t = 0 is φ p with p = Pa / sin θ; θ/sin θ = 1/sinc θ is smooth at θ = 0.
+    qdot = Pa / sinc(theta)[..., None] + (k * jnp.pi)[..., None] * _unit(Pa, deg)
+    prod = multiply(qdot, conjugate(a)) if frame == "world" else multiply(conjugate(a), qdot)
+    return 2.0 * prod[..., 1:]

@@ -1,0 +1,593 @@
+"""Decomposing linear and affine maps into scales, shears, a rotation and a translation (GG III.3).
+
+Goldman's gem (GG III.3, pp. 108–116) factors every nonsingular 3 × 3 linear map into three scales,
+two shears and one rotation by running Gram–Schmidt on its rows; a rank-2 map needs two scales, one
+shear, one rotation and a parallel projection, and an affine map is its linear part followed by a
+translation.
+
+Conventions. The gem multiplies *row* vectors (``p_new = p L``); this package uses *column* vectors
+(``p_new = L @ p``, the transpose). Everything public here takes and returns column-vector matrices.
+The gem's row ``u, v, w`` of ``L_row`` is column 0, 1, 2 of ``L = L_row.T``: the images of the
+coordinate axes. The book's algebra lives in the private ``*_rowvec`` functions and is converted at
+the boundary. In column form the gem's identity ``L_row = S R H1 H2`` reads
+
+    L = H2 @ H1 @ R @ S = R @ N @ S,
+
+apply the scale ``S = diag(s)`` first, then a shear, then the rotation. ``H1`` and ``H2`` are the
+gem's two shears, written in world coordinates; ``N = R.T @ H2 @ H1 @ R`` is the same shear written in
+the local (pre-rotation) axes, the unit upper-triangular matrix ``[[1, xy, xz], [0, 1, yz], [0, 0, 1]]``
+of Spencer Thomas's *unmatrix* (Graphics Gems II, pp. 320–323). ``R @ N @ S`` is a QR factorisation of
+``L`` with the triangular factor split into its diagonal and unit-triangular parts.
+
+For keyframing (GG III.5) use :func:`decompose_affine` and its inverse :func:`compose_affine`: they
+return and take named components (scale, shear, rotation as a matrix and as a unit quaternion,
+translation) of a homogeneous ``4 × 4`` (or ``3 × 4``) affine matrix ``M = T @ R @ N @ S``.
+
+References: Goldman, GG III.3 (1992); Thomas, "Decomposing a matrix into simple transformations",
+Graphics Gems II (1991); Golub & Van Loan, *Matrix Computations* (Gram–Schmidt versus Householder).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from gems._validate import as_float, check_trailing_shape, is_concrete
+from gems.safe_math import safe_div, safe_norm
+from gems.transform import quaternion as quat
+
+__all__ = [
+    "METHODS",
+    "tensor",
+    "shear_matrix",
+    "local_shear_matrix",
+    "orthogonalize",
+    "LinearFactors",
+    "decompose_linear",
+    "compose_linear",
+    "Rank2Factors",
+    "decompose_linear_rank2",
+    "AffineFactors",
+    "decompose_affine",
+    "compose_affine",
+]
+
+METHODS = ("householder", "classical", "modified")
+MIRRORS = ("z", "xyz")
+
+
+# ---------------------------------------------------------------------------------------------
+# small helpers
+
+
+def _dot(a, b):
+    return jnp.sum(a * b, axis=-1)
+
+
+def _det3_cols(a, b, c):
+    """``det [a b c]`` (columns) = ``a · (b × c)``."""
+    return _dot(a, jnp.cross(b, c))
+
+
+def _linear(L, name="L") -> jax.Array:
+    L = as_float(L, name)
+    check_trailing_shape(L, (3, 3), name)
+    return L
+
+
+def tensor(v, w) -> jax.Array:
+    """Goldman's tensor product ``v ⊗ w = vᵗ w``, the outer product ``v wᵀ``; ``(..., 3) × (..., 3) -> (..., 3, 3)``.
+
+    In the gem's row-vector algebra ``μ (v ⊗ w) = (μ · v) w``; acting on a column vector the same
+    matrix gives ``(v ⊗ w) x = (w · x) v``, and its transpose is ``w ⊗ v``.
+    """
+    v, w = as_float(v, "v"), as_float(w, "w")
+    check_trailing_shape(v, (3,), "v")
+    check_trailing_shape(w, (3,), "w")
+    return v[..., :, None] * w[..., None, :]
+
+
+def shear_matrix(normal, direction, tan_angle) -> jax.Array:
+    """Shear with unit ``normal`` (``(..., 3)``), unit ``direction`` in the plane and ``tan_angle`` (``(...)``).
+
+    Column-vector matrix ``I + tan φ · direction normalᵀ``: a point ``x`` slides along ``direction`` by
+    ``tan φ`` times its height ``normal · x`` above the plane through the origin with that normal.
+    It is the transpose of the gem's row-vector ``I + tan φ (normal ⊗ direction)`` (GG III.3, p. 110,
+    after Goldman, Graphics Gems II, p. 339). Points of the plane are fixed; ``det = 1`` when
+    ``normal · direction = 0``. Neither vector is normalised here.
+    """
+    n, d = as_float(normal, "normal"), as_float(direction, "direction")
+    check_trailing_shape(n, (3,), "normal")
+    check_trailing_shape(d, (3,), "direction")
+    t = as_float(tan_angle, "tan_angle")[..., None, None]
+    return jnp.eye(3, dtype=jnp.result_type(n, d, t)) + t * tensor(d, n)
+
+
+def local_shear_matrix(shear) -> jax.Array:
+    """Unit upper-triangular ``[[1, xy, xz], [0, 1, yz], [0, 0, 1]]`` from ``shear = (xy, xz, yz)``, ``(..., 3)``.
+
+    The shear of :class:`LinearFactors` and :class:`AffineFactors` in local axes (Thomas's
+    SHEARXY, SHEARXZ, SHEARYZ): ``x += xy·y + xz·z``, ``y += yz·z``.
+    """
+    h = as_float(shear, "shear")
+    check_trailing_shape(h, (3,), "shear")
+    one, zero = jnp.ones_like(h[..., 0]), jnp.zeros_like(h[..., 0])
+    rows = [[one, h[..., 0], h[..., 1]], [zero, one, h[..., 2]], [zero, zero, one]]
+    return jnp.stack([jnp.stack(r, axis=-1) for r in rows], axis=-2)
+
+
+# ---------------------------------------------------------------------------------------------
+# the gem's orthogonalisation, in its own (row-vector) terms
+
+
+def _orthogonalize_rowvec(Lrow, method: str):
+    """Gram–Schmidt on the rows ``u, v, w`` of a row-vector matrix (GG III.3, p. 109).
+
+    Returns ``(Rrow, U)``: ``Rrow`` has the orthonormal rows ``u*, v*, w*`` and ``U`` is upper
+    triangular with ``U[i, i] = s_i >= 0`` and ``U[i, j] = (row j) · (row i)*``, so that
+    ``Lrow = U.T @ Rrow`` (row ``j`` of ``L`` is ``Σ_i U[i, j] (row i)*``). No sign fix-up yet.
+
+    ``classical`` is the formula the gem prints; ``modified`` subtracts the projections one at a
+    time; ``householder`` is LAPACK's Householder QR of ``Lrow.T`` with the signs of the diagonal
+    made non-negative. The first two divide by zero on rank-deficient input (NaN); Householder
+    still returns an orthonormal frame, with ``s3 = 0``.
+    """
+    if method == "householder":
+        Q, U = jnp.linalg.qr(jnp.swapaxes(Lrow, -1, -2))
+        sgn = jnp.where(jnp.diagonal(U, axis1=-2, axis2=-1) < 0, -1.0, 1.0).astype(U.dtype)
+        Q = Q * sgn[..., None, :]
+        U = U * sgn[..., :, None]
+        return jnp.swapaxes(Q, -1, -2), U
+    u, v, w = Lrow[..., 0, :], Lrow[..., 1, :], Lrow[..., 2, :]
+    s1 = jnp.linalg.norm(u, axis=-1)
+    us = u / s1[..., None]
+    vu = _dot(v, us)
+    vp = v - vu[..., None] * us
+    s2 = jnp.linalg.norm(vp, axis=-1)
+    vs = vp / s2[..., None]
+    wu = _dot(w, us)
+    if method == "classical":
+        wv = _dot(w, vs)
+        wp = w - wu[..., None] * us - wv[..., None] * vs
+    else:  # modified
+        wp = w - wu[..., None] * us
+        wv = _dot(wp, vs)
+        wp = wp - wv[..., None] * vs
+    s3 = jnp.linalg.norm(wp, axis=-1)
+    ws = wp / s3[..., None]
+    z = jnp.zeros_like(s1)
+    U = jnp.stack([jnp.stack([s1, vu, wu], -1), jnp.stack([z, s2, wv], -1), jnp.stack([z, z, s3], -1)], -2)
+    return jnp.stack([us, vs, ws], axis=-2), U
+
+
+def _mirror_rowvec(Rrow, U, mirror: str):
+    """Make ``Rrow`` a rotation. ``"z"`` (the gem, p. 109): negate ``w*`` and ``s3``; ``"xyz"``
+    (Thomas's unmatrix): negate all three rows and the whole of ``U``. ``Lrow = U.T @ Rrow`` still holds."""
+    flip = _det3_cols(Rrow[..., 0, :], Rrow[..., 1, :], Rrow[..., 2, :]) < 0
+    one = jnp.ones_like(U[..., 0, 0])
+    if mirror == "z":
+        sign_rows = jnp.stack([one, one, jnp.where(flip, -one, one)], -1)
+    else:
+        sign_rows = jnp.where(flip, -one, one)[..., None] * jnp.ones_like(U[..., 0, :])
+    return Rrow * sign_rows[..., :, None], U * sign_rows[..., :, None]
+
+
+def _goldman_shears_rowvec(Rrow, U):
+    """The gem's two shears as row-vector matrices (p. 110), using the *signed* ``s3``.
+
+    ``H1 = I + tan θ (v* ⊗ u*)``, ``tan θ = (v · u*) / s2`` (the book prints ``v* ⊗ ω*``: ω* is u*).
+    ``H2 = I + tan ψ (w* ⊗ r*)``, ``tan ψ r* = ((w · u*) u* + (w · v*) v*) / s3`` (the book divides
+    ``r*`` by ``s2 tan ψ``; only ``s3`` makes ``L = S R H1 H2`` true). Here ``tan ψ >= 0`` and ``r*``
+    is the unit vector; when ``w · u* = w · v* = 0`` the shear vanishes and ``r* = u*`` is returned.
+    """
+    us, vs, ws = Rrow[..., 0, :], Rrow[..., 1, :], Rrow[..., 2, :]
+    s2, s3 = U[..., 1, 1], U[..., 2, 2]
+    tan_theta = U[..., 0, 1] / s2
+    g = U[..., 0, 2][..., None] * us + U[..., 1, 2][..., None] * vs  # (w·u*) u* + (w·v*) v*
+    gn = safe_norm(g)
+    tan_psi = gn / jnp.abs(s3)
+    # r* = g / (s3 tan ψ) = sign(s3) g / |g|; any unit vector of the plane when g = 0.
+    r_star = jnp.where((gn == 0)[..., None], us, jnp.sign(s3)[..., None] * safe_div(g, gn[..., None]))
+    eye = jnp.eye(3, dtype=Rrow.dtype)
+    H1 = eye + tan_theta[..., None, None] * (vs[..., :, None] * us[..., None, :])
+    H2 = eye + tan_psi[..., None, None] * (ws[..., :, None] * r_star[..., None, :])
+    return H1, H2, tan_theta, tan_psi, r_star
+
+
+# ---------------------------------------------------------------------------------------------
+# nonsingular linear maps
+
+
+class LinearFactors(NamedTuple):
+    """Factors of a nonsingular linear map, column-vector convention: ``L = h2 @ h1 @ rotation @ diag(scale)``.
+
+    Equivalently ``L = rotation @ local_shear_matrix(shear) @ diag(scale)``.
+
+    Attributes
+    ----------
+    scale : (..., 3)
+        ``(s1, s2, s3)``: the lengths of the Gram–Schmidt vectors before normalisation. With
+        ``mirror="z"`` only ``s3`` carries the sign of ``det L``; with ``mirror="xyz"`` all three do.
+    rotation : (..., 3, 3)
+        Proper rotation (``det = +1``) whose columns are ``u*, v*, w*`` (the gem's rows).
+    shear : (..., 3)
+        ``(xy, xz, yz)``, the shear in local axes: ``(v·u*)/s2, (w·u*)/s3, (w·v*)/s3``.
+    h1, h2 : (..., 3, 3)
+        The gem's shears in world axes (column form): ``h1 = I + tan θ u* v*ᵀ``,
+        ``h2 = I + tan ψ r* w*ᵀ``.
+    tan_theta, tan_psi : (...)
+        The tangents of the two shear angles (``tan ψ >= 0``; ``tan θ`` has the sign of ``v·u*``).
+    r_star : (..., 3)
+        Unit direction of the second shear, in the plane of ``u*`` and ``v*``.
+    """
+
+    scale: jax.Array
+    rotation: jax.Array
+    shear: jax.Array
+    h1: jax.Array
+    h2: jax.Array
+    tan_theta: jax.Array
+    tan_psi: jax.Array
+    r_star: jax.Array
+
+
+def _check_method(method, mirror):
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if mirror not in MIRRORS:
+        raise ValueError(f"mirror must be one of {MIRRORS}, got {mirror!r}")
+
+
+def _decompose_linear_rowvec(Lrow, method="householder", mirror="z"):
+    """The gem in its own row-vector terms: ``Lrow = S @ R @ H1 @ H2`` with row-vector matrices.
+
+    Returns ``(S, R, H1, H2, s, Rrow_tri)`` where ``R`` has rows ``u*, v*, w*``.
+    """
+    Rrow, U = _orthogonalize_rowvec(Lrow, method)
+    Rrow, U = _mirror_rowvec(Rrow, U, mirror)
+    H1, H2, tan_theta, tan_psi, r_star = _goldman_shears_rowvec(Rrow, U)
+    s = jnp.diagonal(U, axis1=-2, axis2=-1)
+    return Rrow, U, s, H1, H2, tan_theta, tan_psi, r_star
+
+
+def _raise_if_singular(scale, L):
+    """Outside jit: raise if some Gram–Schmidt length is at rounding level, ``min |s_i| <= 64 eps ‖L‖_F``.
+
+    Each ``|s_i|`` is at least the smallest singular value, and an exactly singular ``L`` leaves one of
+    them at rounding level, so this flags the matrices that are rank-deficient to working precision.
+    """
+    if not is_concrete(L):
+        return
+    Ln, sn = np.asarray(L), np.abs(np.asarray(scale))
+    tol = 64 * np.finfo(Ln.dtype).eps * np.linalg.norm(Ln, axis=(-2, -1))
+    with np.errstate(invalid="ignore"):
+        bad = np.isfinite(Ln).all((-2, -1)) & ~(sn.min(-1) > tol)
+    if np.any(bad):
+        raise ValueError(
+            "L is singular to working precision (a Gram-Schmidt length s_i <= 64 eps |L|): "
+            "the shears would be infinite; use decompose_linear_rank2 for a rank-2 map"
+        )
+
+
+def decompose_linear(L, *, method: str = "householder", mirror: str = "z") -> LinearFactors:
+    """Goldman's factorisation of a nonsingular linear map into scales, shears and a rotation.
+
+    Parameters
+    ----------
+    L : array_like, shape (..., 3, 3)
+        Column-vector matrices (``x_new = L @ x``), nonsingular. Batch dimensions lead.
+    method : {"householder", "classical", "modified"}
+        How the columns of ``L`` (the gem's rows ``u, v, w``) are orthonormalised. ``"classical"``
+        is the Gram–Schmidt the gem prints; its rotation loses orthogonality like ``eps·κ(L)²``.
+        ``"modified"`` loses it like ``eps·κ(L)``. ``"householder"`` (default) gives a rotation
+        orthogonal to rounding error whatever ``κ(L)``, and the same factors in exact arithmetic.
+    mirror : {"z", "xyz"}
+        Where the reflection of a matrix with ``det L < 0`` goes: ``"z"`` (the gem) negates ``s3``
+        only, a mirror in the local xy-plane; ``"xyz"`` (Thomas's unmatrix) negates all three
+        scales, a point reflection ``-I``. The rotation is proper either way.
+
+    Returns
+    -------
+    LinearFactors
+        ``scale (..., 3)``, ``rotation (..., 3, 3)``, ``shear (..., 3)``, ``h1``, ``h2`` ``(..., 3, 3)``,
+        ``tan_theta``, ``tan_psi`` ``(...)``, ``r_star (..., 3)``, with
+        ``L = h2 @ h1 @ rotation @ diag(scale) = rotation @ local_shear_matrix(shear) @ diag(scale)``.
+
+    Raises
+    ------
+    ValueError
+        Bad shapes or options; outside ``jit``, an ``L`` that is singular to working precision
+        (``min |s_i| <= 64 eps ‖L‖_F``; every ``|s_i| >= σ_min(L)``). Under ``jit`` a
+        rank-deficient ``L`` gives ``s3 = 0`` and infinite or NaN shears (``householder``), or NaN
+        everywhere (``classical``, ``modified``); see :func:`decompose_linear_rank2`.
+
+    Notes
+    -----
+    With ``u, v, w`` the columns of ``L`` (GG III.3, p. 109; the gem's rows),
+    ``u* = u/s1``, ``v* = (v - (v·u*)u*)/s2``, ``w* = (w - (w·u*)u* - (w·v*)v*)/s3``, so
+    ``L = [u* v* w*] U`` with ``U`` upper triangular: a QR factorisation. Writing
+    ``U = N diag(s)`` with ``N`` unit upper triangular gives ``L = R N S``, and
+    ``R N Rᵀ = H2 H1`` are the gem's shears (p. 110). The book's ``r*`` is misprinted
+    (``s2`` for ``s3``); see the chapter. The factorisation is not unique: another order of the
+    columns gives other factors (p. 112).
+
+    Differentiable wherever ``L`` is nonsingular (the QR factor is smooth there).
+
+    Examples
+    --------
+    >>> import jax.numpy as jnp
+    >>> f = decompose_linear(jnp.array([[2.0, 1.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]))
+    >>> [float(x) + 0.0 for x in f.scale], [float(x) + 0.0 for x in f.shear]
+    ([2.0, 1.0, -1.0], [1.0, 0.0, 0.0])
+    """
+    _check_method(method, mirror)
+    L = _linear(L)
+    Rrow, U, s, H1, H2, tan_theta, tan_psi, r_star = _decompose_linear_rowvec(jnp.swapaxes(L, -1, -2), method, mirror)
+    shear = jnp.stack([U[..., 0, 1] / s[..., 1], U[..., 0, 2] / s[..., 2], U[..., 1, 2] / s[..., 2]], -1)
+    _raise_if_singular(s, L)
+    t = lambda X: jnp.swapaxes(X, -1, -2)  # noqa: E731  (row-vector matrix -> column-vector matrix)
+    return LinearFactors(s, t(Rrow), shear, t(H1), t(H2), tan_theta, tan_psi, r_star)
+
+
+def compose_linear(scale, shear, rotation) -> jax.Array:
+    """Inverse of :func:`decompose_linear`: ``rotation @ local_shear_matrix(shear) @ diag(scale)``.
+
+    Parameters
+    ----------
+    scale : (..., 3)
+    shear : (..., 3)
+        ``(xy, xz, yz)``.
+    rotation : (..., 3, 3) rotation matrix, or (..., 4) unit quaternion ``(w, x, y, z)``.
+
+    Returns
+    -------
+    (..., 3, 3) column-vector matrix; the batch shapes broadcast.
+    """
+    s = as_float(scale, "scale")
+    check_trailing_shape(s, (3,), "scale")
+    R = as_float(rotation, "rotation")
+    if R.ndim >= 1 and R.shape[-1] == 4:
+        R = quat.to_matrix(R)
+    check_trailing_shape(R, (3, 3), "rotation")
+    return R @ local_shear_matrix(shear) * s[..., None, :]
+
+
+# ---------------------------------------------------------------------------------------------
+# rank-2 linear maps
+
+
+class Rank2Factors(NamedTuple):
+    """Factors of a rank-2 linear map, column form: ``L = projection @ h @ rotation @ diag(scale) @ permutation.T``.
+
+    Attributes
+    ----------
+    scale : (..., 3)
+        ``(s1, s2, 1)``.
+    rotation : (..., 3, 3)
+        Columns ``u*, v*, w* = u* × v*`` (``det = +1``).
+    h : (..., 3, 3)
+        The shear ``I + tan θ u* v*ᵀ``, ``tan θ = (v·u*)/s2`` (the first shear of the full-rank case).
+    tan_theta : (...)
+    projection : (..., 3, 3)
+        Parallel projection onto the plane of ``u*, v*`` along ``w* - w``: ``I - (w* - w) w*ᵀ``.
+    k : (..., 3, 3)
+        Shear ``I + w w*ᵀ`` (normal ``w*``, unit direction ``w/|w|``, ``tan = |w|``).
+    orthogonal : (..., 3, 3)
+        Orthogonal projection ``I - w* w*ᵀ``; ``projection = orthogonal @ k``.
+    permutation : (..., 3, 3)
+        The column permutation ``Π`` applied first (identity when ``u`` and ``v`` are independent and
+        ``pivot=False``); ``u, v, w`` are the columns of ``L @ Π``.
+    """
+
+    scale: jax.Array
+    rotation: jax.Array
+    h: jax.Array
+    tan_theta: jax.Array
+    projection: jax.Array
+    k: jax.Array
+    orthogonal: jax.Array
+    permutation: jax.Array
+
+
+_PAIRS = np.array([[0, 1, 2], [0, 2, 1], [1, 2, 0]])
+
+
+def decompose_linear_rank2(L, *, pivot: bool = True, rtol=None) -> Rank2Factors:
+    """Goldman's factorisation of a rank-2 linear map (GG III.3, pp. 112–115).
+
+    ``L = P H R S Πᵀ`` (column form): two scales, one shear, one rotation and a parallel projection
+    ``P``, which is itself a shear ``K`` followed by an orthogonal projection ``O`` (``P = O K``).
+
+    Parameters
+    ----------
+    L : array_like, shape (..., 3, 3)
+        Column-vector matrices of rank 2.
+    pivot : bool
+        The gem assumes that the first two columns ``u, v`` are independent. With ``pivot=True``
+        (default) the pair of columns with the largest cross product is used instead and the
+        permutation is returned; with ``False`` the columns are taken in order.
+    rtol : float, optional
+        Outside ``jit``, raise ``ValueError`` unless the rank is 2 to this relative tolerance
+        (``σ3 <= rtol σ1 < σ2``; default ``1000 eps``).
+
+    Returns
+    -------
+    Rank2Factors
+        ``L = projection @ h @ rotation @ diag(scale) @ permutation.T``, ``projection = orthogonal @ k``.
+
+    Notes
+    -----
+    ``w* = u* × v*``, ``S = diag(s1, s2, 1)`` and ``P = I - (w* - w) w*ᵀ`` (the transpose of the gem's
+    ``I - w* ⊗ (w* - w)``), so ``P w* = w`` and ``P`` fixes the plane of ``u*, v*``. Because
+    ``w · w* = 0`` for rank 2, ``P² = P``; for a full-rank matrix the same formulas still multiply back
+    to ``L`` but ``P`` is then no projection. Under ``jit`` nothing is checked: a rank-0 or rank-1
+    ``L`` (or ``pivot=False`` with ``u ∥ v``) gives NaN.
+    """
+    L = _linear(L)
+    Lrow_all = jnp.swapaxes(L, -1, -2)
+    if pivot:
+        cols = [Lrow_all[..., i, :] for i in range(3)]
+        crosses = jnp.stack([safe_norm(jnp.cross(cols[i], cols[j])) for i, j, _ in _PAIRS], -1)
+        perm = jnp.asarray(_PAIRS)[jnp.argmax(crosses, axis=-1)]
+    else:
+        perm = jnp.broadcast_to(jnp.arange(3), L.shape[:-2] + (3,))
+    Pi = jax.nn.one_hot(perm, 3, dtype=L.dtype, axis=-2)  # Pi[..., perm[j], j] = 1, so (L Π)[:, j] = L[:, perm[j]]
+    Lrow = jnp.swapaxes(L @ Pi, -1, -2)
+    u, v, w = Lrow[..., 0, :], Lrow[..., 1, :], Lrow[..., 2, :]
+    s1 = jnp.linalg.norm(u, axis=-1)
+    us = u / s1[..., None]
+    vu = _dot(v, us)
+    vp = v - vu[..., None] * us
+    s2 = jnp.linalg.norm(vp, axis=-1)
+    vs = vp / s2[..., None]
+    ws = jnp.cross(us, vs)
+    tan_theta = vu / s2
+    eye = jnp.eye(3, dtype=L.dtype)
+    # column-vector forms (transposes of the gem's row-vector matrices)
+    H = eye + tan_theta[..., None, None] * tensor(us, vs)
+    P = eye - tensor(ws - w, ws)
+    K = eye + tensor(w, ws)
+    O = eye - tensor(ws, ws)
+    R = jnp.stack([us, vs, ws], axis=-1)
+    S = jnp.stack([s1, s2, jnp.ones_like(s1)], -1)
+    if is_concrete(L):
+        sv = np.linalg.svd(np.asarray(L), compute_uv=False)
+        tol = 1000 * np.finfo(np.asarray(L).dtype).eps if rtol is None else rtol
+        ok = (sv[..., 2] <= tol * sv[..., 0]) & (sv[..., 1] > tol * sv[..., 0])
+        if not np.all(ok | np.isnan(sv).any(-1)):
+            raise ValueError(f"L must have rank 2 (σ3 <= {tol:g}·σ1 < σ2); got singular values {np.round(sv, 6).tolist()}")
+    return Rank2Factors(S, R, H, tan_theta, P, K, O, Pi)
+
+
+# ---------------------------------------------------------------------------------------------
+# affine maps: the interface for keyframing (GG III.5)
+
+
+class AffineFactors(NamedTuple):
+    """Named components of an affine map ``M = T @ R @ N @ S`` (column vectors, homogeneous 4 × 4).
+
+    Apply the scale first, then the local shear, the rotation and last the translation:
+    ``M @ (x, 1) = (R N S x + t, 1)``.
+
+    Attributes
+    ----------
+    translation : (..., 3)
+    rotation : (..., 3, 3)
+        Proper rotation matrix (reflections are carried by the sign of ``scale``).
+    quaternion : (..., 4)
+        The same rotation as a unit quaternion ``(w, x, y, z)`` with ``w >= 0``
+        (:func:`gems.transform.quaternion.from_matrix`).
+    shear : (..., 3)
+        ``(xy, xz, yz)``, see :func:`local_shear_matrix`.
+    scale : (..., 3)
+        Signed scales; negative entries exactly when ``det L < 0`` (which ones: ``mirror``).
+    """
+
+    translation: jax.Array
+    rotation: jax.Array
+    quaternion: jax.Array
+    shear: jax.Array
+    scale: jax.Array
+
+
+def _affine_blocks(M):
+    M = as_float(M, "M")
+    if M.ndim < 2 or M.shape[-1] != 4 or M.shape[-2] not in (3, 4):
+        raise ValueError(f"M must have shape (..., 4, 4) or (..., 3, 4), got {tuple(M.shape)}")
+    if M.shape[-2] == 4 and is_concrete(M):
+        last = np.asarray(M[..., 3, :])
+        want = np.array([0.0, 0.0, 0.0, 1.0])
+        if not np.all((last == want) | np.isnan(last)):
+            raise ValueError(
+                "M is not affine: its last row must be (0, 0, 0, 1); "
+                "use gems.transform.projective_decomposition for projective maps"
+            )
+    return M[..., :3, :3], M[..., :3, 3]
+
+
+def decompose_affine(M, *, method: str = "householder", mirror: str = "z") -> AffineFactors:
+    """Named factors of a nonsingular affine map: translation, rotation (matrix and quaternion), shear, scale.
+
+    GG III.3, p. 116: factor the linear part with :func:`decompose_linear` and keep the translation.
+
+    Parameters
+    ----------
+    M : array_like, shape (..., 4, 4) or (..., 3, 4)
+        Homogeneous column-vector matrices ``[[L, t], [0, 0, 0, 1]]`` (the last row may be omitted).
+        Outside ``jit`` a last row other than ``(0, 0, 0, 1)`` raises ``ValueError``; under ``jit`` it
+        is ignored.
+    method, mirror
+        As in :func:`decompose_linear`. ``mirror="xyz"`` reproduces the sign convention of
+        Thomas's *unmatrix* (all scales negative when ``det L < 0``).
+
+    Returns
+    -------
+    AffineFactors
+        ``translation (..., 3)``, ``rotation (..., 3, 3)``, ``quaternion (..., 4)``, ``shear (..., 3)``
+        and ``scale (..., 3)``, with ``compose_affine(f) == M``.
+
+    Notes
+    -----
+    The parameters are the same numbers as Thomas's unmatrix (scale, shear xy/xz/yz, rotation,
+    translation; Graphics Gems II, pp. 320–323) when ``mirror="xyz"``. For keyframing, interpolate
+    ``log|scale|``, ``shear`` and ``translation`` linearly or with splines and ``quaternion`` with
+    slerp, then call :func:`compose_affine`. A singular linear part raises ``ValueError`` outside
+    ``jit`` and gives infinite or NaN shears under it. Differentiable wherever ``L`` is nonsingular.
+    """
+    L, t = _affine_blocks(M)
+    f = decompose_linear(L, method=method, mirror=mirror)
+    return AffineFactors(t, f.rotation, quat.from_matrix(f.rotation), f.shear, f.scale)
+
+
+def compose_affine(scale, shear=None, rotation=None, translation=None) -> jax.Array:
+    """Inverse of :func:`decompose_affine`: the homogeneous ``4 × 4`` matrix ``T @ R @ N @ S``.
+
+    Parameters
+    ----------
+    scale : (..., 3), or an :class:`AffineFactors`
+        Signed scales. An ``AffineFactors`` supplies every argument (its rotation *matrix* is used).
+    shear : (..., 3), optional
+        ``(xy, xz, yz)``; default no shear.
+    rotation : (..., 3, 3) matrix or (..., 4) unit quaternion ``(w, x, y, z)``, optional
+        Default the identity. A quaternion need not be exactly unit: ``q / |q|`` is used, as in
+        :func:`gems.transform.quaternion.to_matrix`.
+    translation : (..., 3), optional
+        Default zero.
+
+    Returns
+    -------
+    (..., 4, 4) column-vector matrix; batch shapes broadcast.
+    """
+    if isinstance(scale, AffineFactors):
+        if shear is not None or rotation is not None or translation is not None:
+            raise ValueError("pass either an AffineFactors or separate components, not both")
+        f = scale
+        scale, shear, rotation, translation = f.scale, f.shear, f.rotation, f.translation
+    s = as_float(scale, "scale")
+    check_trailing_shape(s, (3,), "scale")
+    shear = jnp.zeros_like(s) if shear is None else shear
+    rotation = jnp.eye(3, dtype=s.dtype) if rotation is None else rotation
+    translation = jnp.zeros_like(s) if translation is None else as_float(translation, "translation")
+    check_trailing_shape(translation, (3,), "translation")
+    L = compose_linear(s, shear, rotation)
+    batch = jnp.broadcast_shapes(L.shape[:-2], translation.shape[:-1])
+    L = jnp.broadcast_to(L, batch + (3, 3))
+    t = jnp.broadcast_to(translation, batch + (3,)).astype(L.dtype)
+    top = jnp.concatenate([L, t[..., :, None]], axis=-1)
+    bottom = jnp.broadcast_to(jnp.array([0.0, 0.0, 0.0, 1.0], dtype=top.dtype), top.shape[:-2] + (1, 4))
+    return jnp.concatenate([top, bottom], axis=-2)
+
+
+def orthogonalize(L, *, method: str = "householder") -> tuple[jax.Array, jax.Array]:
+    """Orthonormalise the columns of ``L`` (``(..., 3, 3)``): ``L = Q @ U`` with ``U`` upper triangular, ``diag(U) >= 0``.
+
+    ``method`` as in :func:`decompose_linear`; ``Q`` may be improper (``det Q = sign det L``). This is
+    the gem's Gram–Schmidt step, exposed to compare the three methods' loss of orthogonality.
+    """
+    _check_method(method, "z")
+    L = _linear(L)
+    Rrow, U = _orthogonalize_rowvec(jnp.swapaxes(L, -1, -2), method)
+    return jnp.swapaxes(Rrow, -1, -2), U

@@ -1,0 +1,377 @@
+"""Bézier curves that pass through given points: the interpolating control polygon (GG III.7).
+
+A Bézier curve of degree ``k`` with control points ``P_0 … P_k`` is
+
+    B(t) = Σ_i P_i B_i^k(t),    B_i^k(t) = C(k, i) t^i (1 - t)^(k - i),    0 ≤ t ≤ 1.
+
+It passes through ``P_0`` and ``P_k`` only; to make it pass through ``k + 1`` given points ``V_j`` at
+parameters ``t_j`` one solves the linear system ``M P = V`` with ``M_ji = B_i^k(t_j)`` (the
+Bernstein–Vandermonde matrix). Elber's observation (GG III.7, p. 135) is that for the fixed,
+equally spaced nodes ``t_j = j / k`` the matrix ``M`` does not depend on the data, its entries are
+rationals ``C(k, i) (k - j)^(k - i) j^i / k^k``, and so ``M⁻¹`` can be tabulated once, exactly, as
+integers over a common row denominator: interpolation is then one matrix product, ``P = M⁻¹ V``.
+
+This module provides
+
+* the Bernstein basis and the matrix ``M`` for any nodes (:func:`bernstein_basis`,
+  :func:`bernstein_matrix`, :func:`equispaced_nodes`, :func:`chebyshev_nodes`);
+* the exact inverse in rational arithmetic (:func:`exact_inverse`) and in the layout of the
+  gem's C tables (:func:`integer_table`: per row, the common denominator then the numerators);
+* the interpolating control polygon (:func:`interpolating_control_points`): the exact table for the
+  gem's nodes, a linear solve for any other nodes;
+* evaluation by de Casteljau's algorithm (:func:`de_casteljau`), the derivative curve
+  (:func:`hodograph`) and the two steps in one (:func:`interpolate`).
+
+Every array function is jit-able, vmap-able and differentiable, in float32 and float64. The
+rational functions (:func:`exact_inverse`, :func:`integer_table`) are plain Python (cached) and are
+not traced.
+
+References: Elber, "Interpolation using Bézier curves", GG III.7 (pp. 133–136); Goldman, "Some
+properties of Bézier curves", Graphics Gems (1990), pp. 587–593; the gem's C code ``bzrinter.c``.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Sequence
+from fractions import Fraction
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from gems._validate import as_float, check_integer, check_trailing_shape, check_values
+
+__all__ = [
+    "bernstein_basis",
+    "bernstein_matrix",
+    "equispaced_nodes",
+    "chebyshev_nodes",
+    "exact_inverse",
+    "integer_table",
+    "inverse_matrix",
+    "interpolating_control_points",
+    "de_casteljau",
+    "hodograph",
+    "interpolate",
+]
+
+
+def _degree(k, name: str = "k") -> int:
+    check_integer(k, name)
+    if not isinstance(k, (int, np.integer)) and np.ndim(k) != 0:
+        raise ValueError(f"{name} must be a scalar integer, got shape {np.shape(k)}")
+    k = int(k)
+    if k < 1:
+        raise ValueError(f"{name} (the degree) must be >= 1, got {k}")
+    return k
+
+
+def _points(P, name: str) -> jax.Array:
+    P = as_float(P, name)
+    if P.ndim < 2:
+        raise ValueError(f"{name} must have shape (..., k + 1, d), got {tuple(P.shape)}")
+    if P.shape[-2] < 2:
+        raise ValueError(f"{name} must hold at least 2 points (degree >= 1) along axis -2, got shape {tuple(P.shape)}")
+    return P
+
+
+# --------------------------------------------------------------------------------------------
+# The Bernstein basis and the matrix M
+# --------------------------------------------------------------------------------------------
+
+
+def bernstein_basis(k: int, t) -> jax.Array:
+    """All ``k + 1`` Bernstein polynomials of degree ``k`` at ``t``: ``(...) -> (..., k + 1)``.
+
+    Parameters
+    ----------
+    k : int
+        The degree, ``k >= 1`` (a Python integer: it fixes the output shape).
+    t : array_like, shape ``(...)``
+        Parameters, usually in ``[0, 1]`` (any real ``t`` is accepted).
+
+    Returns
+    -------
+    jax.Array, shape ``(..., k + 1)``
+        ``B_i^k(t) = C(k, i) t^i (1 - t)^(k - i)`` for ``i = 0 … k``. For ``t`` in ``[0, 1]`` the
+        values are non-negative and sum to 1 (partition of unity).
+
+    Notes
+    -----
+    Computed by the triangular recurrence ``B_i^r = (1 - t) B_i^(r-1) + t B_(i-1)^(r-1)``, which uses
+    only convex combinations on ``[0, 1]`` (no powers, no binomials, no cancellation) and is
+    smooth in ``t`` everywhere, the end points included.
+    """
+    return _bernstein(_degree(k), as_float(t, "t"))
+
+
+@functools.partial(jax.jit, static_argnums=0)
+def _bernstein(k: int, t: jax.Array) -> jax.Array:
+    t = t[..., None]
+    b = jnp.ones_like(t)
+    zero = jnp.zeros_like(t)
+    for _ in range(k):
+        b = jnp.concatenate([(1 - t) * b, zero], axis=-1) + jnp.concatenate([zero, t * b], axis=-1)
+    return b
+
+
+def bernstein_matrix(nodes) -> jax.Array:
+    """The Bernstein–Vandermonde matrix ``M_ji = B_i^k(t_j)`` of GG III.7 Eq. (3): ``(..., k+1) -> (..., k+1, k+1)``.
+
+    Row ``j`` holds the basis at node ``t_j``, so ``M @ P`` evaluates the curve with control points
+    ``P`` at the nodes. The degree is ``k = nodes.shape[-1] - 1``.
+    """
+    nodes = as_float(nodes, "nodes")
+    if nodes.ndim < 1 or nodes.shape[-1] < 2:
+        raise ValueError(f"nodes must have shape (..., k + 1) with k >= 1, got {tuple(nodes.shape)}")
+    return bernstein_basis(nodes.shape[-1] - 1, nodes)
+
+
+def equispaced_nodes(k: int, dtype=None) -> jax.Array:
+    """The gem's nodes ``t_j = j / k``, ``j = 0 … k`` (GG III.7 Eq. (4)); shape ``(k + 1,)``."""
+    k = _degree(k)
+    return jnp.arange(k + 1, dtype=dtype or jnp.result_type(float)) / k
+
+
+def chebyshev_nodes(k: int, dtype=None) -> jax.Array:
+    """Chebyshev–Lobatto nodes on ``[0, 1]``, ``t_j = (1 - cos(π j / k)) / 2``; shape ``(k + 1,)``.
+
+    They include both end points (so ``P_0 = V_0`` and ``P_k = V_k`` still hold) and cluster towards
+    them; polynomial interpolation at these nodes has a Lebesgue constant that grows like
+    ``(2/π) log k`` instead of ``2^k / (e k log k)`` for equally spaced nodes, which removes the
+    Runge oscillation and lowers the condition number of ``M``. Computed as ``sin²(π j / 2k)``, which
+    is exact at both ends and symmetric.
+    """
+    k = _degree(k)
+    dtype = dtype or jnp.result_type(float)
+    j = np.arange(k + 1)
+    t = np.sin(np.pi * j / (2 * k)) ** 2
+    t = 0.5 * (t + (1.0 - t[::-1]))  # exact mirror symmetry t_j + t_(k-j) = 1
+    t[0], t[-1] = 0.0, 1.0
+    return jnp.asarray(t, dtype=dtype)
+
+
+# --------------------------------------------------------------------------------------------
+# The exact inverse (rational arithmetic, not traced)
+# --------------------------------------------------------------------------------------------
+
+
+def _fraction_nodes(k: int, nodes) -> tuple[Fraction, ...]:
+    if nodes is None:
+        return tuple(Fraction(j, k) for j in range(k + 1))
+    try:
+        fr = tuple(Fraction(x) for x in nodes)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"nodes must be exact rationals (int, Fraction, decimal string), got {nodes!r}") from err
+    if len(fr) != k + 1:
+        raise ValueError(f"degree {k} needs {k + 1} nodes, got {len(fr)}")
+    if len(set(fr)) != len(fr):
+        raise ValueError(f"nodes must be distinct (M is singular otherwise), got {[str(x) for x in fr]}")
+    return fr
+
+
+@functools.lru_cache(maxsize=64)
+def _exact_inverse(nodes: tuple[Fraction, ...]) -> tuple[tuple[Fraction, ...], ...]:
+    k = len(nodes) - 1
+    n = k + 1
+    # Augmented [M | I], Gauss–Jordan in exact rationals.
+    rows = [
+        [Fraction(math.comb(k, i)) * (1 - t) ** (k - i) * t**i for i in range(n)] + [Fraction(int(r == c)) for c in range(n)]
+        for r, t in enumerate(nodes)
+    ]
+    for c in range(n):
+        p = next(r for r in range(c, n) if rows[r][c] != 0)  # distinct nodes => M is nonsingular
+        rows[c], rows[p] = rows[p], rows[c]
+        piv = rows[c][c]
+        rows[c] = [x / piv for x in rows[c]]
+        for r in range(n):
+            if r != c and rows[r][c] != 0:
+                f = rows[r][c]
+                rows[r] = [x - f * y for x, y in zip(rows[r], rows[c])]
+    return tuple(tuple(row[n:]) for row in rows)
+
+
+def exact_inverse(k: int, nodes: Sequence | None = None) -> tuple[tuple[Fraction, ...], ...]:
+    """``M⁻¹`` in exact rational arithmetic, as a ``(k + 1) × (k + 1)`` tuple of ``fractions.Fraction``.
+
+    Parameters
+    ----------
+    k : int
+        Degree, ``k >= 1``.
+    nodes : sequence of ``k + 1`` rationals, optional
+        Distinct parameters ``t_j`` (ints, ``Fraction`` or strings such as ``"1/3"``); the default is
+        the gem's ``j / k``.
+
+    Returns
+    -------
+    tuple of tuples of Fraction
+        ``inv[i][j]``: the weight of data point ``V_j`` in control point ``P_i``, so
+        ``P_i = Σ_j inv[i][j] V_j``. Each row sums to 1.
+
+    Notes
+    -----
+    Gauss–Jordan elimination on ``M_ji = C(k, i) (1 - t_j)^(k - i) t_j^i`` with ``Fraction``
+    arithmetic: the result is exact, whatever the conditioning. Cost ``O(k³)`` big-rational
+    operations; results are cached. Raises ``ValueError`` for ``k < 1`` and for repeated nodes.
+    """
+    k = _degree(k)
+    return _exact_inverse(_fraction_nodes(k, nodes))
+
+
+def integer_table(k: int, nodes: Sequence | None = None) -> tuple[tuple[int, ...], ...]:
+    """``M⁻¹`` in the layout of the gem's C tables: each row is ``(denominator, numerator_0, …, numerator_k)``.
+
+    The denominator is the least common denominator of the row, so the numerators have no common
+    factor with it; ``P_i = Σ_j row[1 + j] V_j / row[0]``. For ``k = 1 … 8`` and the default nodes
+    this is the table ``IB{k+1}`` of ``bzrinter.c`` (GG III.7, p. 136), which stores the numbers as
+    32-bit ``long``; see :func:`exact_inverse` for the arguments.
+    """
+    table = []
+    for row in exact_inverse(k, nodes):
+        den = math.lcm(*(x.denominator for x in row))
+        table.append((den, *(int(x * den) for x in row)))
+    return tuple(table)
+
+
+def inverse_matrix(k: int, dtype=None) -> jax.Array:
+    """``M⁻¹`` for the gem's nodes ``j / k`` as a float array ``(k + 1, k + 1)``, each entry correctly rounded.
+
+    Converted from :func:`exact_inverse` (``float(Fraction)`` rounds correctly to float64, then
+    to ``dtype``), so the only error of ``P = M⁻¹ V`` is the rounding of one matrix product.
+    """
+    return jnp.asarray(_inverse_float64(_degree(k)), dtype=dtype or jnp.result_type(float))
+
+
+@functools.lru_cache(maxsize=64)
+def _inverse_float64(k: int) -> np.ndarray:
+    table = np.array([[float(x) for x in row] for row in exact_inverse(k)])
+    table.flags.writeable = False
+    return table
+
+
+# --------------------------------------------------------------------------------------------
+# Interpolation and evaluation
+# --------------------------------------------------------------------------------------------
+
+
+def interpolating_control_points(V, nodes=None) -> jax.Array:
+    """Control points ``P`` of the degree-``k`` Bézier curve through ``k + 1`` points ``V``.
+
+    Parameters
+    ----------
+    V : array_like, shape ``(..., k + 1, d)``
+        The points to interpolate, ``k >= 1``; batch dimensions lead. For scalar data use ``d = 1``.
+    nodes : array_like, shape ``(..., k + 1)``, optional
+        Distinct parameters ``t_j`` at which the curve must pass through ``V_j`` (broadcast against
+        the batch of ``V``). The default is the gem's ``j / k``.
+
+    Returns
+    -------
+    jax.Array, shape ``(..., k + 1, d)``
+        ``P`` with ``de_casteljau(P, t_j) = V_j`` for every ``j`` (up to rounding, which grows with
+        the condition number of ``M``: about ``2.6^k``).
+
+    Notes
+    -----
+    With the default nodes this is GG III.7 Eq. (5), ``P = M⁻¹ V``, with the exact inverse of
+    :func:`inverse_matrix` rounded once to the working precision: a fixed ``O(k²)`` product per
+    coordinate instead of the ``O(k³)`` solve of Eq. (3). With other nodes the system
+    ``M(nodes) P = V`` is solved by LU with partial pivoting (``jnp.linalg.solve``), which is
+    differentiable in both ``V`` and the nodes. ``P`` is linear in ``V``: ``∂P/∂V = M⁻¹``.
+
+    Repeated nodes make ``M`` singular: called eagerly that raises ``ValueError``; under ``jit``
+    the result is non-finite (inf or NaN).
+
+    Examples
+    --------
+    >>> V = jnp.array([[0.0, 0.0], [1.0, 2.0], [3.0, 1.0], [4.0, 0.0]])
+    >>> P = interpolating_control_points(V)
+    >>> bool(jnp.allclose(de_casteljau(P, 1 / 3), V[1], atol=1e-5))
+    True
+    """
+    V = _points(V, "V")
+    n = V.shape[-2]
+    if nodes is None:
+        return _apply_inverse(inverse_matrix(n - 1, V.dtype), V)
+    nodes = as_float(nodes, "nodes")
+    check_trailing_shape(nodes, (n,), "nodes")
+    check_values(
+        lambda a: np.all(np.diff(np.sort(a, axis=-1), axis=-1) != 0, axis=-1, keepdims=True),
+        nodes,
+        "nodes must be distinct along the last axis (M is singular otherwise)",
+    )
+    return _solve(nodes, V)
+
+
+@jax.jit
+def _apply_inverse(Minv: jax.Array, V: jax.Array) -> jax.Array:
+    return jnp.einsum("ij,...jd->...id", Minv, V)
+
+
+@jax.jit
+def _solve(nodes: jax.Array, V: jax.Array) -> jax.Array:
+    dtype = jnp.result_type(V.dtype, nodes.dtype)
+    M = _bernstein(nodes.shape[-1] - 1, nodes.astype(dtype))
+    batch = jnp.broadcast_shapes(M.shape[:-2], V.shape[:-2])
+    M = jnp.broadcast_to(M, batch + M.shape[-2:])
+    V = jnp.broadcast_to(V.astype(dtype), batch + V.shape[-2:])
+    return jnp.linalg.solve(M, V)
+
+
+def de_casteljau(P, t) -> jax.Array:
+    """Evaluate the Bézier curve with control points ``P`` at ``t`` by de Casteljau's algorithm.
+
+    Parameters
+    ----------
+    P : array_like, shape ``(..., k + 1, d)``
+        Control points, ``k >= 1``.
+    t : array_like, shape ``(...)``
+        Parameters; broadcast against the batch shape ``P.shape[:-2]``. To evaluate each of ``n``
+        curves at the same ``m`` parameters pass ``P[:, None]`` (``(n, 1, k+1, d)``) and ``t``
+        (``(m,)``) to get ``(n, m, d)``.
+
+    Returns
+    -------
+    jax.Array, shape ``broadcast(P.shape[:-2], t.shape) + (d,)``
+        The curve points ``B(t)``.
+
+    Notes
+    -----
+    ``k`` rounds of repeated linear interpolation ``P_i ← (1 - t) P_i + t P_(i+1)``: ``k(k+1)/2``
+    convex combinations per coordinate. For ``t`` in ``[0, 1]`` it is backward stable, which the
+    evaluation of the power form is not. Outside ``[0, 1]`` it extrapolates (correctly, but the
+    combinations are no longer convex).
+    """
+    return _de_casteljau(_points(P, "P"), as_float(t, "t"))
+
+
+@jax.jit
+def _de_casteljau(P: jax.Array, t: jax.Array) -> jax.Array:
+    dtype = jnp.result_type(P.dtype, t.dtype)
+    P, t = P.astype(dtype), t.astype(dtype)[..., None, None]
+    b = P
+    for _ in range(P.shape[-2] - 1):
+        b = (1 - t) * b[..., :-1, :] + t * b[..., 1:, :]
+    batch = jnp.broadcast_shapes(P.shape[:-2], t.shape[:-2])
+    return jnp.broadcast_to(b[..., 0, :], batch + P.shape[-1:])
+
+
+def hodograph(P) -> jax.Array:
+    """Control points of the derivative curve, ``k (P_(i+1) - P_i)``: ``(..., k + 1, d) -> (..., k, d)``.
+
+    ``de_casteljau(hodograph(P), t)`` is ``dB/dt``. For ``k = 1`` the result is a single point, the
+    constant velocity of the segment (a degree-0 "curve", which :func:`de_casteljau` does not take).
+    """
+    P = _points(P, "P")
+    k = P.shape[-2] - 1
+    return k * (P[..., 1:, :] - P[..., :-1, :])
+
+
+def interpolate(V, t, nodes=None) -> jax.Array:
+    """The interpolating Bézier curve through ``V`` (at ``nodes``, default ``j / k``) evaluated at ``t``.
+
+    ``de_casteljau(interpolating_control_points(V, nodes), t)``; shapes as there.
+    """
+    return de_casteljau(interpolating_control_points(V, nodes), t)

@@ -1,0 +1,354 @@
+"""Tests for gems.transform.bezier_interpolation (GG III.7, Elber)."""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from jax.test_util import check_grads
+from scipy.interpolate import BPoly
+
+from gems.transform import bezier_interpolation as bi
+
+# The integer tables of the gem's C code, bzrinter.c (GG III.7, p. 136), verbatim: table IB{k+1}
+# serves degree k; each row is (common denominator, numerators...). These are golden values from
+# the book's code, not from this module.
+C_TABLES = {
+    1: [[1, 1, 0], [1, 0, 1]],
+    2: [[1, 1, 0, 0], [2, -1, 4, -1], [1, 0, 0, 1]],
+    3: [[1, 1, 0, 0, 0], [6, -5, 18, -9, 2], [6, 2, -9, 18, -5], [1, 0, 0, 0, 1]],
+    4: [[1, 1, 0, 0, 0, 0], [12, -13, 48, -36, 16, -3], [18, 13, -64, 120, -64, 13], [12, -3, 16, -36, 48, -13],
+        [1, 0, 0, 0, 0, 1]],
+    5: [[1, 1, 0, 0, 0, 0, 0], [60, -77, 300, -300, 200, -75, 12], [240, 269, -1450, 2950, -2300, 925, -154],
+        [240, -154, 925, -2300, 2950, -1450, 269], [60, 12, -75, 200, -300, 300, -77], [1, 0, 0, 0, 0, 0, 1]],
+    6: [[1, 1, 0, 0, 0, 0, 0, 0], [60, -87, 360, -450, 400, -225, 72, -10],
+        [150, 227, -1332, 3015, -3080, 1845, -612, 87], [200, -227, 1512, -4185, 6000, -4185, 1512, -227],
+        [150, 87, -612, 1845, -3080, 3015, -1332, 227], [60, -10, 72, -225, 400, -450, 360, -87],
+        [1, 0, 0, 0, 0, 0, 0, 1]],
+    7: [[1, 1, 0, 0, 0, 0, 0, 0, 0], [420, -669, 2940, -4410, 4900, -3675, 1764, -490, 60],
+        [7560, 14318, -90846, 228879, -288610, 229320, -113778, 32291, -4014],
+        [25200, -42881, 313012, -960351, 1568980, -1409975, 750876, -223097, 26836],  # sic, see test_c_typo
+        [25200, 28636, -223097, 750876, -1409975, 1568980, -960351, 313012, -42881],
+        [7560, -4014, 32291, -113778, 229320, -288610, 228879, -90846, 14318],
+        [420, 60, -490, 1764, -3675, 4900, -4410, 2940, -669], [1, 0, 0, 0, 0, 0, 0, 0, 1]],
+    8: [[1, 1, 0, 0, 0, 0, 0, 0, 0, 0], [840, -1443, 6720, -11760, 15680, -14700, 9408, -3920, 960, -105],
+        [8820, 19939, -135936, 379008, -568064, 561960, -370944, 157696, -39168, 4329],
+        [17640, -40953, 324544, -1096144, 2030784, -2229500, 1563968, -691824, 176704, -19939],
+        [22050, 40953, -349184, 1298304, -2731008, 3503920, -2731008, 1298304, -349184, 40953],
+        [17640, -19939, 176704, -691824, 1563968, -2229500, 2030784, -1096144, 324544, -40953],
+        [8820, 4329, -39168, 157696, -370944, 561960, -568064, 379008, -135936, 19939],
+        [840, -105, 960, -3920, 9408, -14700, 15680, -11760, 6720, -1443], [1, 0, 0, 0, 0, 0, 0, 0, 0, 1]],
+}
+TYPO = (7, 3, 7)  # degree 7, row 3, numerator index 7 (0-based, after the denominator): C has 26836
+
+
+def _exact_M(k, nodes=None):
+    """M_ji = C(k,i) (1-t_j)^(k-i) t_j^i in Fractions, written out independently of the module."""
+    ts = [Fraction(j, k) for j in range(k + 1)] if nodes is None else [Fraction(x) for x in nodes]
+    return [[math.comb(k, i) * (1 - t) ** (k - i) * t**i for i in range(k + 1)] for t in ts]
+
+
+def _matmul(A, B):
+    return [[sum(a * b for a, b in zip(row, col)) for col in zip(*B)] for row in A]
+
+
+def _c_interp_float32(V, table):
+    """bzrinter.c's BzrCrvInterp in float32: R += (Input[i] * Interp[i+1]) / Denom, one coordinate."""
+    V = np.asarray(V, np.float32)
+    out = []
+    for row in table:
+        den, nums = np.float32(row[0]), row[1:]
+        r = np.float32(0)
+        for v, n in zip(V, nums):
+            r = np.float32(r + np.float32(v * np.float32(n)) / den)
+        out.append(r)
+    return np.array(out, np.float32)
+
+
+# ------------------------------------------------------------------ exact tables
+
+
+@pytest.mark.parametrize("k", range(1, 13))
+def test_exact_inverse_times_M_is_identity(k):
+    inv = bi.exact_inverse(k)
+    eye = [[Fraction(int(i == j)) for j in range(k + 1)] for i in range(k + 1)]
+    assert _matmul(_exact_M(k), [list(r) for r in inv]) == eye
+    assert _matmul([list(r) for r in inv], _exact_M(k)) == eye
+
+
+def test_equation_6_closed_form_of_M():
+    # Eq. (6): M_ji = k! (k-j)^(k-i) j^i / (i! (k-i)! k^k), against the Bernstein definition.
+    for k in range(1, 10):
+        M = _exact_M(k)
+        for j in range(k + 1):
+            for i in range(k + 1):
+                eq6 = Fraction(math.factorial(k) * (k - j) ** (k - i) * j**i, math.factorial(i) * math.factorial(k - i) * k**k)
+                assert M[j][i] == eq6
+
+
+def test_exact_inverse_for_other_rational_nodes():
+    nodes = ["0", "1/5", "1/2", "2/3", "1"]
+    inv = bi.exact_inverse(4, nodes)
+    eye = [[Fraction(int(i == j)) for j in range(5)] for i in range(5)]
+    assert _matmul(_exact_M(4, nodes), [list(r) for r in inv]) == eye
+
+
+@pytest.mark.parametrize("k", sorted(C_TABLES))
+def test_integer_tables_reproduce_bzrinter_c(k):
+    ours = [list(r) for r in bi.integer_table(k)]
+    c = [list(r) for r in C_TABLES[k]]
+    if k == TYPO[0]:
+        _, row, col = TYPO
+        assert c[row][1 + col] == 26836 and ours[row][1 + col] == 28636
+        c[row][1 + col] = 28636
+    assert ours == c
+
+
+def test_every_row_of_the_inverse_sums_to_one():
+    # The Bernstein basis sums to 1, so M 1 = 1 and M⁻¹ 1 = 1.
+    for k in range(1, 16):
+        for row in bi.exact_inverse(k):
+            assert sum(row) == 1
+        for row in bi.integer_table(k):
+            assert sum(row[1:]) == row[0]
+
+
+def test_c_typo_row_sum_and_its_consequence():
+    k, row, _ = TYPO
+    c_row = C_TABLES[k][row]
+    assert sum(c_row[1:]) == 23400 and c_row[0] == 25200  # != the denominator: the row does not sum to 1
+    # Its mirror row (row k - row, reversed) is correct in the C table:
+    mirror = C_TABLES[k][k - row]
+    assert mirror[1:][::-1][:-1] == c_row[1:][:-1] and mirror[1] == 28636
+    # The C routine with the printed table: P_3 is off by -V_7 / 14, and the curve misses every
+    # interior node by B_3^7(j/7) V_7 / 14, while the corrected table hits them all.
+    V = np.array([0.3, -1.0, 2.0, 0.5, 1.5, -0.7, 0.2, 1.0], np.float32)
+    P_c = _c_interp_float32(V, C_TABLES[k])
+    fixed = [list(r) for r in C_TABLES[k]]
+    fixed[row][-1] = 28636
+    P_fixed = _c_interp_float32(V, fixed)
+    np.testing.assert_allclose(P_c[3] - P_fixed[3], -V[7] / 14, atol=1e-5)
+    np.testing.assert_allclose(np.delete(P_c, 3), np.delete(P_fixed, 3), rtol=0, atol=0)
+    t = np.arange(8) / 7
+    miss = np.asarray(bi.de_casteljau(P_c[:, None], t))[:, 0] - V
+    hit = np.asarray(bi.de_casteljau(P_fixed[:, None], t))[:, 0] - V
+    assert np.max(np.abs(hit)) < 1e-5
+    assert abs(miss[0]) < 1e-6 and abs(miss[7]) < 1e-6  # the end nodes are unaffected
+    expected = -np.array([math.comb(7, 3) * tj**3 * (1 - tj) ** 4 for tj in t]) * V[7] / 14
+    np.testing.assert_allclose(miss[1:7], expected[1:7], rtol=1e-3, atol=2e-6)
+    assert np.all(np.abs(miss[1:7]) > 5e-4)  # against |hit| < 1e-5
+
+
+def test_32_bit_claim_holds_through_degree_10_and_fails_at_11():
+    # GG III.7, p. 136: the tables are held in 32-bit longs. The C code stops at degree 8; the
+    # numbers would still fit in int32 through degree 10 and no longer at degree 11.
+    def biggest(k):
+        return max(abs(x) for row in bi.integer_table(k) for x in row)
+
+    assert all(biggest(k) < 2**31 for k in range(1, 11))
+    assert biggest(11) >= 2**31
+    # The C routine multiplies float * long: exact in float32 only below 2**24, true for its tables.
+    assert max(abs(x) for r in C_TABLES[8] for x in r) < 2**24
+    assert biggest(9) >= 2**24
+
+
+# ------------------------------------------------------------------ basis, matrix, interpolation
+
+
+def test_bernstein_basis_matches_binomial_formula_and_partition_of_unity(x64):
+    t = jnp.linspace(-0.25, 1.25, 31)
+    for k in (1, 2, 5, 9):
+        B = np.asarray(bi.bernstein_basis(k, t))
+        ref = np.stack([math.comb(k, i) * np.asarray(t) ** i * (1 - np.asarray(t)) ** (k - i) for i in range(k + 1)], -1)
+        np.testing.assert_allclose(B, ref, atol=1e-13)
+        np.testing.assert_allclose(B.sum(-1), 1.0, atol=1e-13)
+        inside = (np.asarray(t) >= 0) & (np.asarray(t) <= 1)
+        assert np.all(B[inside] >= 0)
+
+
+def test_bernstein_maximum_is_at_i_over_k(x64):
+    # GG III.7, p. 135: B_i^k has its maximum at t = i/k.
+    t = jnp.linspace(0.0, 1.0, 10001)
+    for k in (3, 6, 10):
+        B = np.asarray(bi.bernstein_basis(k, t))
+        np.testing.assert_allclose(np.asarray(t)[B.argmax(0)], np.arange(k + 1) / k, atol=1e-4)
+
+
+def test_bernstein_matrix_matches_exact_M(x64):
+    for k in (2, 7, 12):
+        M = np.asarray(bi.bernstein_matrix(bi.equispaced_nodes(k)))
+        ref = np.array([[float(x) for x in row] for row in _exact_M(k)])
+        np.testing.assert_allclose(M, ref, rtol=1e-13, atol=1e-15)
+
+
+@pytest.mark.parametrize("k", [1, 3, 7, 10])
+def test_curve_passes_through_the_data_at_the_nodes(k, x64):
+    V = jax.random.normal(jax.random.key(k), (5, k + 1, 3))
+    P = bi.interpolating_control_points(V)
+    B = bi.de_casteljau(P[:, None], bi.equispaced_nodes(k))
+    np.testing.assert_allclose(B, V, atol=1e-12)
+    # End points: P_0 = V_0 and P_k = V_k exactly.
+    np.testing.assert_array_equal(P[:, 0], V[:, 0])
+    np.testing.assert_array_equal(P[:, -1], V[:, -1])
+
+
+def test_against_scipy_bpoly_and_power_basis(x64):
+    k = 6
+    V = np.asarray(jax.random.normal(jax.random.key(0), (k + 1, 2)))
+    P = np.asarray(bi.interpolating_control_points(V))
+    t = np.linspace(0, 1, 101)
+    ours = np.asarray(bi.de_casteljau(P, t))
+    scipy_curve = BPoly(P[:, None, :], [0.0, 1.0])
+    np.testing.assert_allclose(ours, scipy_curve(t), atol=1e-12)
+    np.testing.assert_allclose(scipy_curve(np.arange(k + 1) / k), V, atol=1e-12)
+    # The interpolating polynomial is unique: power-basis fit through the same nodes.
+    for c in range(2):
+        coef = np.polyfit(np.arange(k + 1) / k, V[:, c], k)
+        np.testing.assert_allclose(ours[:, c], np.polyval(coef, t), atol=1e-9)
+
+
+def test_de_casteljau_against_bpoly_random_curves(dtype):
+    key = jax.random.key(3)
+    P = jax.random.normal(key, (4, 9, 3), dtype=dtype)
+    t = jnp.linspace(0, 1, 17, dtype=dtype)
+    ours = bi.de_casteljau(P[:, None], t)
+    assert ours.shape == (4, 17, 3) and ours.dtype == dtype
+    ref = BPoly(np.moveaxis(np.asarray(P, np.float64), 1, 0)[:, None], [0.0, 1.0])(np.asarray(t, np.float64))
+    np.testing.assert_allclose(np.asarray(ours), np.moveaxis(ref, 0, 1), atol=2e-6 if dtype == jnp.float32 else 1e-13)
+
+
+def test_hodograph_is_the_derivative(x64):
+    P = jax.random.normal(jax.random.key(5), (6, 2))
+    t = jnp.linspace(0, 1, 11)
+    d_ours = bi.de_casteljau(bi.hodograph(P), t)
+    d_jax = jax.vmap(jax.jacfwd(lambda s: bi.de_casteljau(P, s)))(t)
+    np.testing.assert_allclose(d_ours, d_jax, atol=1e-12)
+    np.testing.assert_allclose(d_ours, BPoly(np.asarray(P)[:, None], [0, 1]).derivative()(np.asarray(t)), atol=1e-12)
+
+
+def test_solve_path_with_equispaced_nodes_equals_table_path(x64):
+    V = jax.random.normal(jax.random.key(1), (3, 8, 2))
+    a = bi.interpolating_control_points(V)
+    b = bi.interpolating_control_points(V, bi.equispaced_nodes(7))
+    np.testing.assert_allclose(a, b, atol=1e-10)
+
+
+def test_chebyshev_nodes_better_conditioned_and_no_runge(x64):
+    for k in (6, 16):
+        ce = np.linalg.cond(np.asarray(bi.bernstein_matrix(bi.equispaced_nodes(k))))
+        cc = np.linalg.cond(np.asarray(bi.bernstein_matrix(bi.chebyshev_nodes(k))))
+        assert cc < ce
+    # Runge's function 1/(1 + 25 x²) on x in [-1, 1], mapped to t in [0, 1].
+    k = 16
+    f = lambda t: 1 / (1 + 25 * (2 * t - 1) ** 2)  # noqa: E731
+    tt = jnp.linspace(0, 1, 2001)
+    errs = {}
+    for name, nodes in (("equi", bi.equispaced_nodes(k)), ("cheb", bi.chebyshev_nodes(k))):
+        V = f(nodes)[:, None]
+        curve = bi.interpolate(V, tt, nodes=None if name == "equi" else nodes)[:, 0]
+        np.testing.assert_allclose(bi.interpolate(V, nodes, nodes)[:, 0], V[:, 0], atol=1e-9)
+        errs[name] = float(jnp.max(jnp.abs(curve - f(tt))))
+    assert errs["equi"] > 10 and errs["cheb"] < 0.05  # the classical values: ≈ 14.4 and ≈ 0.03
+    cn = np.asarray(bi.chebyshev_nodes(9))
+    np.testing.assert_allclose(cn, (1 - np.cos(np.pi * np.arange(10) / 9)) / 2, atol=1e-15)
+    np.testing.assert_array_equal(cn + cn[::-1], 1.0)
+
+
+def test_conditioning_grows_geometrically():
+    # cond_2(M) = |M|_2 |M⁻¹|_2 from the exact matrices (each rounded once), reliable at any k.
+    def cond(k):
+        M = np.array([[float(x) for x in r] for r in _exact_M(k)])
+        Minv = np.array([[float(x) for x in r] for r in bi.exact_inverse(k)])
+        return np.linalg.norm(M, 2) * np.linalg.norm(Minv, 2)
+
+    conds = [cond(k) for k in range(2, 21)]
+    ratios = np.array(conds[1:]) / np.array(conds[:-1])
+    assert np.all(ratios > 2.0) and np.all(ratios < 3.0)
+    np.testing.assert_allclose(conds[3 - 2], 5.05, rtol=1e-2)  # notes: cond_2(M) = 5.05 at k = 3, 458 at k = 8
+    np.testing.assert_allclose(conds[8 - 2], 458, rtol=1e-2)
+
+
+def test_float32_error_is_bounded_by_conditioning():
+    # float32 residual at the nodes, relative to |V|, stays below cond(M) · eps_32 · k-ish factor.
+    for k in (4, 12):
+        V = jax.random.uniform(jax.random.key(k), (64, k + 1, 1), minval=-1, maxval=1)
+        P = bi.interpolating_control_points(V)
+        assert P.dtype == jnp.float32
+        res = float(jnp.max(jnp.abs(bi.de_casteljau(P[:, None], bi.equispaced_nodes(k, jnp.float32)) - V)))
+        Minf = float(np.abs(np.array([[float(x) for x in r] for r in bi.exact_inverse(k)])).sum(1).max())
+        assert res < 4 * (k + 1) * Minf * np.finfo(np.float32).eps
+
+
+# ------------------------------------------------------------------ jit / vmap / grad
+
+
+def test_jit_and_vmap_agree_with_eager(dtype):
+    V = jax.random.normal(jax.random.key(2), (7, 5, 2), dtype=dtype)
+    t = jnp.linspace(0, 1, 9, dtype=dtype)
+    eager = bi.interpolate(V[:, None], t)
+    jitted = jax.jit(bi.interpolate)(V[:, None], t)
+    vmapped = jax.vmap(lambda v: bi.interpolate(v[None], t))(V)
+    tol = 1e-5 if dtype == jnp.float32 else 1e-12
+    np.testing.assert_allclose(jitted, eager, atol=tol)
+    np.testing.assert_allclose(vmapped, eager, atol=tol)
+    assert eager.dtype == dtype
+    nodes = bi.chebyshev_nodes(4, dtype)
+    e2 = bi.interpolating_control_points(V, nodes)
+    j2 = jax.jit(bi.interpolating_control_points)(V, nodes)
+    v2 = jax.vmap(bi.interpolating_control_points, in_axes=(0, None))(V, nodes)
+    np.testing.assert_allclose(j2, e2, atol=tol)
+    np.testing.assert_allclose(v2, e2, atol=tol)
+
+
+def test_gradients(x64):
+    P = jax.random.normal(jax.random.key(4), (5, 2))
+    check_grads(lambda p, t: bi.de_casteljau(p, t), (P, jnp.array([0.0, 0.3, 1.0])), order=2, modes=["fwd", "rev"])
+    check_grads(lambda t: bi.bernstein_basis(4, t), (jnp.array([0.0, 0.5, 1.0]),), order=2)
+    V = jax.random.normal(jax.random.key(6), (5, 2))
+    check_grads(bi.interpolating_control_points, (V,), order=1)
+    check_grads(lambda n: bi.interpolating_control_points(V, n), (jnp.array([0.0, 0.2, 0.55, 0.8, 1.0]),), order=1)
+    # P is linear in V with Jacobian M⁻¹ (per coordinate).
+    J = jax.jacobian(lambda v: bi.interpolating_control_points(v[:, None])[:, 0])(V[:, 0])
+    exact = np.array([[float(x) for x in r] for r in bi.exact_inverse(4)])
+    np.testing.assert_allclose(J, exact, atol=1e-14)
+
+
+# ------------------------------------------------------------------ bad inputs
+
+
+def test_bad_inputs():
+    with pytest.raises(ValueError, match="degree"):
+        bi.exact_inverse(0)
+    with pytest.raises(ValueError):
+        bi.exact_inverse(2.5)
+    with pytest.raises(ValueError, match="distinct"):
+        bi.exact_inverse(2, ["0", "1/2", "1/2"])
+    with pytest.raises(ValueError, match="needs 3 nodes"):
+        bi.exact_inverse(2, ["0", "1"])
+    with pytest.raises(ValueError, match="rationals"):
+        bi.exact_inverse(1, ["zero", "1"])
+    with pytest.raises(ValueError, match=r"\(\.\.\., k \+ 1, d\)"):
+        bi.interpolating_control_points(jnp.ones(4))
+    with pytest.raises(ValueError, match="at least 2"):
+        bi.interpolating_control_points(jnp.ones((1, 3)))
+    with pytest.raises(ValueError, match="nodes must have shape"):
+        bi.interpolating_control_points(jnp.ones((4, 3)), jnp.linspace(0, 1, 5))
+    with pytest.raises(ValueError, match="distinct"):
+        bi.interpolating_control_points(jnp.ones((4, 3)), jnp.array([0.0, 0.5, 0.5, 1.0]))
+    with pytest.raises(ValueError):
+        bi.de_casteljau(jnp.ones((1, 2)), 0.5)
+    with pytest.raises(ValueError):
+        bi.bernstein_basis(0, 0.5)
+    with pytest.raises(ValueError):
+        bi.bernstein_matrix(jnp.array([0.5]))
+    with pytest.raises(ValueError):
+        bi.interpolating_control_points(jnp.ones((3, 2), jnp.complex64))
+
+
+def test_repeated_nodes_under_jit_give_nonfinite():
+    out = jax.jit(bi.interpolating_control_points)(jnp.ones((4, 1)), jnp.array([0.0, 0.5, 0.5, 1.0]))
+    assert not np.all(np.isfinite(np.asarray(out)))

@@ -1,0 +1,395 @@
+"""Tests for gems.transform.random_rotation (GG III.4 Arvo, GG III.6 Shoemake).
+
+Statistical tests use fixed keys and α = 1e-3 per test; every statistical claim about a correct
+sampler has a negative control (a wrong sampler or a wrong recipe that the same test rejects).
+"""
+
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from jax.test_util import check_grads
+from scipy import stats as st
+from scipy.spatial.transform import Rotation
+
+from gems import stats
+from gems.transform import quaternion as quat
+from gems.transform import random_rotation as rr
+
+ALPHA = 1e-3
+Z_CRIT = st.norm.isf(ALPHA / 2)  # two-sided z critical value at α = 1e-3 (3.29)
+ARVO_VOLUME = 16 * math.sqrt(2) * math.pi**2  # Frobenius-metric volume of SO(3)
+S3_AREA = 2 * math.pi**2
+
+
+def grid(n):
+    """Cell centres of an n³ grid in the open unit cube."""
+    g = (np.arange(n) + 0.5) / n
+    return np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+
+
+def circ_diff(a, b):
+    """Distance between numbers modulo 1."""
+    d = np.mod(np.asarray(a) - np.asarray(b), 1.0)
+    return np.minimum(d, 1.0 - d)
+
+
+# ---------------------------------------------------------------------------------------------
+# the deterministic maps
+
+
+def test_golden_value_of_rand_rotation_c():
+    # rand_rotation.c, rand_rotation({0.1, 0.2, 0.3}) printed to 6 decimals (notes §4.2). The C code
+    # swaps sin and cos in V, i.e. it evaluates the book's map at x2 -> 1/4 - x2 = 0.05.
+    golden = np.array(
+        [[-0.473607, -0.126133, 0.871658], [0.696767, -0.659017, 0.283219], [0.538714, 0.741476, 0.400000]]
+    )
+    m = np.asarray(rr.arvo_matrix(jnp.array([0.1, 0.05, 0.3])))
+    np.testing.assert_allclose(m, golden, atol=2e-6)
+    assert abs(np.linalg.det(m) - 1.0) < 1e-6
+    assert abs(m[2, 2] - (1 - 2 * 0.3)) < 1e-7
+
+
+def test_golden_values_of_urot_c():
+    # urot.c: Qt_Random({0.1,0.2,0.3}) = (x,y,z,w) = (0.902251, 0.293159, 0.300750, -0.097720), and
+    # M3_RandomRot's row-vector matrix, whose transpose is our column-vector matrix (notes §6.2).
+    q = np.asarray(rr.subgroup_quaternion(jnp.array([0.1, 0.2, 0.3])))
+    np.testing.assert_allclose(q, [-0.097720, 0.902251, 0.293159, 0.300750], atol=1e-6)
+    rows_c = np.array([[0.647214, 0.470228, 0.6], [0.587785, -0.809017, 0.0], [0.485410, 0.352671, -0.8]])
+    np.testing.assert_allclose(np.asarray(quat.to_matrix(q)), rows_c.T, atol=2e-6)
+
+
+def test_arvo_matrix_is_the_product_of_eqs_1_to_4(x64):
+    # An independent transcription: dense -H R with H = I - 2 v v^T, R as printed in Eq. (1).
+    x = grid(6)
+    for x1, x2, x3 in x[::7]:
+        t, p = 2 * np.pi * x1, 2 * np.pi * x2
+        R = np.array([[np.cos(t), np.sin(t), 0], [-np.sin(t), np.cos(t), 0], [0, 0, 1]])
+        v = np.array([np.cos(p) * np.sqrt(x3), np.sin(p) * np.sqrt(x3), np.sqrt(1 - x3)])
+        H = np.eye(3) - 2 * np.outer(v, v)
+        np.testing.assert_allclose(np.asarray(rr.arvo_matrix(jnp.array([x1, x2, x3]))), -H @ R, atol=1e-14)
+        # Eq. (5): p = H z, and its third component 2 x3 - 1.
+        pz = np.array([-2 * np.cos(p) * np.sqrt(x3 * (1 - x3)), -2 * np.sin(p) * np.sqrt(x3 * (1 - x3)), 2 * x3 - 1])
+        np.testing.assert_allclose(H @ [0, 0, 1], pz, atol=1e-14)
+
+
+def test_orthogonal_with_det_one(dtype):
+    tol = 2e-6 if dtype == jnp.float32 else 1e-13
+    for m in (rr.arvo_random(jax.random.key(0), (100_000,), dtype), rr.arvo_matrix(jnp.asarray(grid(12), dtype))):
+        assert m.dtype == dtype
+        m = np.asarray(m, np.float64)
+        err = np.abs(np.swapaxes(m, -1, -2) @ m - np.eye(3)).max()
+        assert err < tol
+        assert np.abs(np.linalg.det(m) - 1).max() < tol
+    for q in (rr.subgroup_random(jax.random.key(1), (100_000,), dtype), rr.gaussian_quaternion(jax.random.key(2), (100_000,), dtype)):
+        assert q.dtype == dtype
+        assert np.abs(np.linalg.norm(np.asarray(q, np.float64), axis=-1) - 1).max() < tol
+
+
+def test_arvo_jacobian_volume_is_constant(x64):
+    # sqrt det(J^T J) of x -> vec M is the volume element; constant = 16 sqrt(2) pi^2 = vol SO(3).
+    x = jnp.asarray(grid(20))
+    jac = jax.vmap(jax.jacfwd(lambda p: rr.arvo_matrix(p).reshape(9)))(x)
+    vol = np.sqrt(np.linalg.det(np.swapaxes(np.asarray(jac), 1, 2) @ np.asarray(jac)))
+    np.testing.assert_allclose(vol, ARVO_VOLUME, rtol=1e-11)
+    assert abs(ARVO_VOLUME - 223.3237) < 1e-4
+
+
+def test_subgroup_jacobian_volume_is_constant(x64):
+    x = jnp.asarray(grid(20))
+    jac = np.asarray(jax.vmap(jax.jacfwd(rr.subgroup_quaternion))(x))
+    vol = np.sqrt(np.linalg.det(np.swapaxes(jac, 1, 2) @ jac))
+    np.testing.assert_allclose(vol, S3_AREA, rtol=1e-11)
+
+
+def test_negative_control_jacobian_of_the_map_without_sqrt(x64):
+    # The same volume check exposes the square-root-free map: its volume factor varies.
+    def bad(x):
+        q = rr._subgroup(x[0], x[1], x[2], root=False)
+        return q / jnp.linalg.norm(q)
+
+    x = jnp.asarray(grid(8))
+    jac = np.asarray(jax.vmap(jax.jacfwd(bad))(x))
+    vol = np.sqrt(np.linalg.det(np.swapaxes(jac, 1, 2) @ jac))
+    assert vol.max() / vol.min() > 2
+
+
+def test_arvo_inverse_round_trips(x64):
+    x = np.asarray(jax.random.uniform(jax.random.key(3), (20_000, 3), jnp.float64))
+    x[:, 2] = 0.001 + 0.998 * x[:, 2]
+    xi = np.asarray(rr.arvo_inverse(rr.arvo_matrix(jnp.asarray(x))))
+    assert circ_diff(xi[:, :2], x[:, :2]).max() < 1e-10
+    assert np.abs(xi[:, 2] - x[:, 2]).max() < 1e-12
+    # the other way round, on Haar rotations from an unrelated sampler, and at x3 = 0
+    m = np.asarray(quat.to_matrix(rr.gaussian_quaternion(jax.random.key(4), (20_000,))))
+    np.testing.assert_allclose(np.asarray(rr.arvo_matrix(rr.arvo_inverse(m))), m, atol=1e-9)
+    m0 = rr.arvo_matrix(jnp.array([0.3, 0.7, 0.0]))
+    np.testing.assert_allclose(np.asarray(rr.arvo_matrix(rr.arvo_inverse(m0))), np.asarray(m0), atol=1e-14)
+    inv = np.asarray(rr.arvo_inverse(m))
+    assert inv.min() >= 0 and inv.max() < 1
+
+
+def test_subgroup_inverse_round_trips(x64):
+    x = np.asarray(jax.random.uniform(jax.random.key(5), (20_000, 3), jnp.float64))
+    q = rr.subgroup_quaternion(jnp.asarray(x))
+    xi = np.asarray(rr.subgroup_inverse(q))
+    assert circ_diff(xi[:, 1:], x[:, 1:]).max() < 1e-9
+    assert np.abs(xi[:, 0] - x[:, 0]).max() < 1e-12
+    # -q, the same rotation, comes from X + (0, 1/2, 1/2)
+    xm = np.asarray(rr.subgroup_inverse(-q))
+    assert circ_diff(xm[:, 1:], x[:, 1:] + 0.5).max() < 1e-9
+    g = rr.gaussian_quaternion(jax.random.key(6), (1000,))
+    np.testing.assert_allclose(np.asarray(rr.subgroup_quaternion(rr.subgroup_inverse(g))), np.asarray(g), atol=1e-12)
+
+
+def test_pole_image_of_arvo_matrix(x64):
+    # GG III.4, p. 118: the pole goes to z = 1 - 2 x3 with azimuth 2 pi x2 (for M e_z = -H e_z;
+    # the book's p = H e_z is its antipode, azimuth 2 pi x2 + pi).
+    x = jnp.asarray(grid(10))
+    pole = np.asarray(rr.arvo_matrix(x))[:, :, 2]
+    np.testing.assert_allclose(pole[:, 2], 1 - 2 * np.asarray(x[:, 2]), atol=1e-14)
+    az = np.mod(np.arctan2(pole[:, 1], pole[:, 0]) / (2 * np.pi), 1)
+    assert circ_diff(az, np.asarray(x[:, 1])).max() < 1e-12
+
+
+def test_sincos_2pi_accuracy(dtype):
+    u64 = np.linspace(-3, 3, 200_001)
+    u = jnp.asarray(u64, dtype)
+    c, s = rr._sincos_2pi(u)
+    ref_u = np.asarray(u, np.float64)  # the rounded argument is what the function sees
+    tol = 1.5e-7 if dtype == jnp.float32 else 5e-16
+    assert np.abs(np.asarray(c, np.float64) - np.cos(2 * np.pi * ref_u)).max() < tol
+    assert np.abs(np.asarray(s, np.float64) - np.sin(2 * np.pi * ref_u)).max() < tol
+    # exact at the quarter turns
+    cq, sq = rr._sincos_2pi(jnp.asarray([0.0, 0.25, 0.5, 0.75], dtype))
+    np.testing.assert_array_equal(np.asarray(cq), [1, 0, -1, 0])
+    np.testing.assert_array_equal(np.asarray(sq), [0, 1, 0, -1])
+
+
+def test_jit_vmap_and_batches():
+    x = jnp.asarray(grid(5), jnp.float32).reshape(5, 25, 3)
+    eager = rr.arvo_matrix(x)
+    assert eager.shape == (5, 25, 3, 3)
+    np.testing.assert_allclose(np.asarray(jax.jit(rr.arvo_matrix)(x)), np.asarray(eager), atol=1e-6)
+    np.testing.assert_allclose(np.asarray(jax.vmap(rr.arvo_matrix)(x)), np.asarray(eager), atol=1e-6)
+    q = rr.subgroup_quaternion(x)
+    assert q.shape == (5, 25, 4)
+    np.testing.assert_allclose(np.asarray(jax.vmap(jax.vmap(rr.subgroup_quaternion))(x)), np.asarray(q), atol=1e-6)
+    np.testing.assert_allclose(np.asarray(jax.jit(rr.arvo_inverse)(eager)), np.asarray(rr.arvo_inverse(eager)), atol=1e-6)
+    assert rr.arvo_random(jax.random.key(0), (2, 3)).shape == (2, 3, 3, 3)
+    assert rr.arvo_random(jax.random.key(0)).shape == (3, 3)
+    assert rr.subgroup_random(jax.random.key(0), 7).shape == (7, 4)
+    assert jax.jit(rr.arvo_random, static_argnums=1)(jax.random.key(0), (4,)).shape == (4, 3, 3)
+
+
+def test_gradients(x64):
+    x = jnp.array([[0.13, 0.71, 0.37], [0.52, 0.05, 0.81]])
+    check_grads(rr.arvo_matrix, (x,), order=2, modes=("fwd", "rev"))
+    check_grads(rr.subgroup_quaternion, (x,), order=2, modes=("fwd", "rev"))
+    m = rr.arvo_matrix(x)
+    check_grads(rr.arvo_inverse, (m,), order=1, modes=("fwd", "rev"))
+    check_grads(rr.subgroup_inverse, (rr.subgroup_quaternion(x),), order=1, modes=("fwd", "rev"))
+
+
+# ---------------------------------------------------------------------------------------------
+# samplers
+
+
+def test_samplers_are_the_maps_of_uniform_cube():
+    key = jax.random.key(7)
+    x = rr.uniform_cube(key, (1000,))
+    np.testing.assert_allclose(np.asarray(rr.arvo_random(key, (1000,))), np.asarray(rr.arvo_matrix(x)), atol=1e-6)
+    np.testing.assert_allclose(np.asarray(rr.subgroup_random(key, (1000,))), np.asarray(rr.subgroup_quaternion(x)), atol=1e-6)
+    # same key, same samples; different keys, different samples
+    np.testing.assert_array_equal(np.asarray(rr.arvo_random(key, (10,))), np.asarray(rr.arvo_random(key, (10,))))
+    assert not np.allclose(np.asarray(rr.arvo_random(key, (10,))), np.asarray(rr.arvo_random(jax.random.key(8), (10,))))
+
+
+def test_uniform_cube_is_uniform_and_independent(dtype):
+    x = np.asarray(rr.uniform_cube(jax.random.key(9), (100_000,), dtype), np.float64)
+    assert x.dtype == np.float64 and x.min() >= 0 and x.max() < 1
+    for i in range(3):
+        assert st.kstest(x[:, i], "uniform").pvalue > ALPHA
+    # correlations between coordinates (each ~ N(0, 1/N) under independence)
+    c = np.corrcoef(x.T)
+    assert np.abs(c[np.triu_indices(3, 1)]).max() * math.sqrt(len(x)) < Z_CRIT
+    # the 2x2 cell counts of (x1, x2) are uniform (chi^2 with 3 df); bits shared by x1 and x2
+    # would show here
+    h, _, _ = np.histogram2d(x[:, 0] * 64 % 1, x[:, 1], bins=2)
+    assert st.chisquare(h.ravel()).pvalue > ALPHA
+    if dtype == jnp.float32:  # 21/21/22-bit grid
+        assert np.all((x[:, :2] * 2**21) % 1 == 0) and np.all((x[:, 2] * 2**22) % 1 == 0)
+
+
+def test_negative_control_uniform_cube_checks_see_correlated_coordinates():
+    # the same checks reject coordinates that share bits
+    x = np.asarray(rr.uniform_cube(jax.random.key(9), (100_000,)), np.float64)
+    bad = x.copy()
+    bad[:, 1] = (x[:, 0] * 64) % 1 * 0.5 + x[:, 1] * 0.5
+    c = np.corrcoef(bad.T)
+    assert np.abs(c[np.triu_indices(3, 1)]).max() * math.sqrt(len(x)) > Z_CRIT
+
+
+@pytest.mark.parametrize("name", ["arvo", "subgroup", "gaussian"])
+def test_good_samplers_pass_the_haar_battery(name):
+    fn = {"arvo": rr.arvo_random, "subgroup": rr.subgroup_random, "gaussian": rr.gaussian_quaternion}[name]
+    sample = fn(jax.random.key(2024), (100_000,))
+    res = stats.haar_battery(sample, alpha=ALPHA)
+    assert res.passed, res.table()
+    assert len(res.results) == 9
+
+
+def test_good_samplers_agree_with_scipy_rotation_random():
+    ref = Rotation.random(100_000, rng=np.random.default_rng(11)).as_matrix()
+    for fn in (rr.arvo_random, rr.subgroup_random):
+        r = stats.two_sample_test(fn(jax.random.key(12), (100_000,)), reference=ref)
+        assert r.passed, str(r)
+    # negative control: the same test against scipy rejects the uniform-angle sampler
+    assert not stats.two_sample_test(rr.wrong_axis_angle(jax.random.key(12), (100_000,)), reference=ref).passed
+
+
+def test_mean_abs_w_is_4_over_3pi_and_uniform_angle_gives_2_over_pi():
+    # GG III.6, p. 128: E|w| = 4/(3 pi) for uniform rotations; a uniform angle gives 2/pi, 3/2 times more.
+    n = 100_000
+    sd = math.sqrt(0.5 - (4 / (3 * math.pi)) ** 2)  # E w^2 = 1/4 + ... : sd of |w| under Haar
+    assert abs(sd - 0.2644) < 1e-4
+    for fn in (rr.subgroup_random, rr.gaussian_quaternion):
+        w = np.abs(np.asarray(fn(jax.random.key(13), (n,)))[:, 0])
+        assert abs(w.mean() - 4 / (3 * math.pi)) / (sd / math.sqrt(n)) < Z_CRIT
+    w = np.abs(np.asarray(rr.wrong_axis_angle(jax.random.key(13), (n,)))[:, 0])
+    sd_bad = math.sqrt(0.5 - (2 / math.pi) ** 2)
+    assert abs(w.mean() - 2 / math.pi) / (sd_bad / math.sqrt(n)) < Z_CRIT
+    assert abs(w.mean() - 4 / (3 * math.pi)) / (sd / math.sqrt(n)) > 100  # the negative control
+
+
+def test_arvo_pole_z_and_azimuth_are_uniform():
+    # GG III.4: z of the pole's image uniform on [-1, 1], azimuth uniform on [0, 2 pi).
+    m = np.asarray(rr.arvo_random(jax.random.key(14), (100_000,)), np.float64)
+    pole = m[:, :, 2]
+    assert st.kstest(pole[:, 2], st.uniform(-1, 2).cdf).pvalue > ALPHA
+    assert st.kstest(np.mod(np.arctan2(pole[:, 1], pole[:, 0]), 2 * np.pi), st.uniform(0, 2 * np.pi).cdf).pvalue > ALPHA
+    # negative control: without the square root on x3 (v = (.., x3, sqrt(1 - x3^2))) z is not uniform
+    x = np.asarray(rr.uniform_cube(jax.random.key(14), (100_000,)), np.float64)
+    z_bad = 1 - 2 * x[:, 2] ** 2
+    assert st.kstest(z_bad, st.uniform(-1, 2).cdf).pvalue < ALPHA
+
+
+def test_wrong_samplers_return_unit_quaternions():
+    for fn in rr.WRONG_SAMPLERS.values():
+        q = np.asarray(fn(jax.random.key(15), (1000,)))
+        assert q.shape == (1000, 4)
+        np.testing.assert_allclose(np.linalg.norm(q, axis=-1), 1, atol=1e-6)
+
+
+# ---------------------------------------------------------------------------------------------
+# wobble and jittering (GG III.4, p. 119-120)
+
+
+def angles_deg(m):
+    return np.degrees(np.asarray(quat.rotation_angle(quat.from_matrix(m))))
+
+
+def test_book_wobble_is_a_perturbation_of_a_half_turn():
+    # Fig. 2b's recipe, x1, x3 in [0, 0.1], is centred on diag(-1, -1, 1), a half turn about z.
+    np.testing.assert_allclose(np.asarray(rr.arvo_matrix(jnp.array([0.0, 0.37, 0.0]))), np.diag([-1.0, -1, 1]), atol=1e-7)
+    m = rr.wobble(jax.random.key(16), (20_000,), 0.1, centred=False)
+    a = angles_deg(m)
+    assert a.min() >= 140
+    # ...though the pole moves little, which is why the arrows of Fig. 2b look like a wobble
+    assert np.asarray(m)[:, 2, 2].min() >= 0.8 - 1e-6
+
+
+def test_centred_wobble_is_small():
+    np.testing.assert_allclose(np.asarray(rr.arvo_matrix(jnp.array([0.5, 0.37, 0.0]))), np.eye(3), atol=1e-7)
+    for d in (0.02, 0.1, 0.3):
+        a = angles_deg(rr.wobble(jax.random.key(17), (20_000,), d))
+        pole = math.degrees(math.acos(1 - 2 * d))
+        assert a.max() <= pole + 180 * d + 1e-3  # deflection plus twist bound
+    a = angles_deg(rr.wobble(jax.random.key(17), (20_000,), 0.1))
+    assert a.max() <= 45
+
+
+def test_wobble_is_haar_restricted_to_the_box():
+    # Measure preservation: a Haar sample (from the unrelated Gaussian sampler) lands in the centred
+    # box [0.45, 0.55] x [0, 1) x [0, 0.1] with probability d^2 = 0.01 (binomial test), and those
+    # that do have the angle distribution of the wobble (two-sample KS).
+    n, d = 200_000, 0.1
+    m = quat.to_matrix(rr.gaussian_quaternion(jax.random.key(18), (n,)))
+    x = np.asarray(rr.arvo_inverse(m))
+    inside = (np.abs(x[:, 0] - 0.5) <= d / 2) & (x[:, 2] <= d)
+    assert st.binomtest(int(inside.sum()), n, d * d).pvalue > ALPHA
+    a_haar = angles_deg(np.asarray(m)[inside])
+    a_wob = angles_deg(rr.wobble(jax.random.key(19), (20_000,), d))
+    assert st.ks_2samp(a_haar, a_wob).pvalue > ALPHA
+    # negative control: the book's box holds as much Haar mass but a different set of rotations
+    a_book = angles_deg(rr.wobble(jax.random.key(19), (20_000,), d, centred=False))
+    assert st.ks_2samp(a_haar, a_book).pvalue < ALPHA
+
+
+def test_jittered_cube_is_stratified():
+    x = np.asarray(rr.jittered_cube(jax.random.key(20), 4, (3,)))
+    assert x.shape == (3, 64, 3)
+    cells = np.floor(x * 4).astype(int)
+    for b in range(3):
+        assert len({tuple(c) for c in cells[b]}) == 64  # one point per cell
+
+
+def test_jittering_reduces_variance():
+    # GG III.4, p. 119: jittered inputs give "less clumping". Estimate E[M_11^2] = 1/3 with
+    # N = 1000 rotations, 200 times, from jittered and from independent cube points.
+    reps, n = 200, 10
+
+    def est(x):
+        m = rr.arvo_matrix(x)
+        return np.asarray(jnp.mean(m[..., 0, 0] ** 2, axis=-1), np.float64)
+
+    e_jit = est(rr.jittered_cube(jax.random.key(21), n, (reps,)))
+    e_iid = est(rr.uniform_cube(jax.random.key(22), (reps, n**3)))
+    for e in (e_jit, e_iid):  # both unbiased
+        assert abs(e.mean() - 1 / 3) / (e.std(ddof=1) / math.sqrt(reps)) < Z_CRIT
+    ratio = e_iid.var(ddof=1) / e_jit.var(ddof=1)
+    assert ratio > 3, ratio
+
+
+# ---------------------------------------------------------------------------------------------
+# bad inputs
+
+
+def test_bad_inputs():
+    with pytest.raises(ValueError, match="unit cube"):
+        rr.arvo_matrix(jnp.array([0.1, 0.2, 1.5]))
+    with pytest.raises(ValueError, match="unit cube"):
+        rr.subgroup_quaternion(jnp.array([-0.1, 0.2, 0.5]))
+    with pytest.raises(ValueError, match=r"\(\.\.\., 3\)"):
+        rr.arvo_matrix(jnp.zeros((4, 2)))
+    with pytest.raises(ValueError, match=r"\(\.\.\., 3\)"):
+        rr.subgroup_quaternion(jnp.zeros(4))
+    with pytest.raises(ValueError, match=r"\(\.\.\., 3, 3\)"):
+        rr.arvo_inverse(jnp.zeros((3, 4)))
+    with pytest.raises(ValueError, match=r"\(\.\.\., 4\)"):
+        rr.subgroup_inverse(jnp.zeros(3))
+    with pytest.raises(ValueError, match="d must lie"):
+        rr.wobble(jax.random.key(0), (3,), 1.5)
+    with pytest.raises(ValueError, match="n_per_axis"):
+        rr.jittered_cube(jax.random.key(0), 0)
+    with pytest.raises(ValueError, match="n_per_axis"):
+        rr.jittered_cube(jax.random.key(0), 2.5)
+    with pytest.raises(ValueError, match="floating"):
+        rr.arvo_random(jax.random.key(0), (3,), jnp.int32)
+    with pytest.raises(ValueError, match="non-negative"):
+        rr.subgroup_random(jax.random.key(0), (-1,))
+    with pytest.raises(ValueError):
+        rr.arvo_matrix(["a", "b", "c"])
+    # the boundary of the cube is allowed
+    assert np.isfinite(np.asarray(rr.arvo_matrix(jnp.array([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]])))).all()
+
+
+def test_bad_values_under_jit_are_documented():
+    f = jax.jit(rr.arvo_matrix)
+    # x1, x2 wrap around...
+    np.testing.assert_allclose(np.asarray(f(jnp.array([1.25, -0.7, 0.3]))), np.asarray(rr.arvo_matrix(jnp.array([0.25, 0.3, 0.3]))), atol=1e-6)
+    # ... and x3 outside [0, 1] gives NaN
+    assert np.isnan(np.asarray(f(jnp.array([0.2, 0.3, -0.1])))).any()
+    assert np.isnan(np.asarray(jax.jit(rr.subgroup_quaternion)(jnp.array([1.2, 0.3, 0.1])))).any()
