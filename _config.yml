@@ -33,7 +33,12 @@ bibtex_bibfiles:
 sphinx:
   extra_extensions:
     - sphinx_exercise
+  # merge `config` into Jupyter Book's Sphinx settings instead of replacing them key by key, so that the theme
+  # options below add to those made from `repository` and `launch_buttons`
+  recursive_update: true
   config:
+    html_theme_options:
+      use_download_button: true  # .ipynb / .md / .pdf download on every page
     bibtex_reference_style: author_year
     bibtex_default_style: plain
     nb_output_stderr: remove-warn
@@ -51,3 +56,15 @@ html:
   use_issues_button: false
   use_repository_button: false
   home_page_in_navbar: true
+
+# Where the book lives: defined once here; the launch buttons (and coursework's install hint) are built from it.
+repository:
+  url: https://github.com/gg3-jax/graphics-gems-iii-jax
+  branch: main
+  path_to_book: ""
+
+# Every notebook page gets "launch" buttons that open it on Binder or Colab, from `repository` above.
+launch_buttons:
+  notebook_interface: jupyterlab
+  binderhub_url: https://mybinder.org
+  colab_url: https://colab.research.google.com

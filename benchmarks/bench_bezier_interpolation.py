@@ -1,10 +1,15 @@
 """GG III.7: many interpolating Bézier curves, from data points to curve samples.
 
+Sizes: tiny n=16 curves, m=8 parameters; full n=20000, m=64; degree k=7 (the C code's largest
+but one), d=3.
+
 The job: ``n`` point sets of ``k + 1`` points in 3-D; find each interpolating Bézier curve
 (control points from the data at the nodes ``j / k``) and evaluate it at ``m`` parameters.
 
-* ours: ``interpolating_control_points`` (the exact ``M⁻¹`` table, one batched product) followed
-  by ``de_casteljau`` for all curves at once, jitted, float32.
+* ours (two rows): ``interpolating_control_points`` (the exact ``M⁻¹`` table, one batched product)
+  followed either by ``de_casteljau`` for every (curve, parameter) pair, or, since all curves share
+  the same ``m`` parameters, by one product with the ``(m, k+1)`` matrix of ``bernstein_basis``
+  (a GEMM); jitted, float32.
 * peer: ``scipy.linalg.solve`` with the Bernstein matrix for all ``3 n`` right-hand sides at once,
   then one ``scipy.interpolate.BPoly`` holding every curve (coefficients ``(k+1, 1, n, 3)``),
   evaluated at the ``m`` parameters, float64 (scipy's only choice).
@@ -22,7 +27,7 @@ import scipy.linalg
 from scipy.interpolate import BPoly
 
 from benchmarks._harness import compare, copy_floor
-from gems.transform.bezier_interpolation import de_casteljau, interpolating_control_points
+from gems.transform.bezier_interpolation import bernstein_basis, de_casteljau, interpolating_control_points
 
 SIZES = {"tiny": (16, 8, 7), "full": (20_000, 64, 7)}  # (curves n, parameters m, degree k)
 
@@ -38,6 +43,10 @@ def run(size: str = "full"):
     def ours_fn(V, t):
         return de_casteljau(interpolating_control_points(V)[:, None], t)  # (n, m, 3)
 
+    @jax.jit
+    def ours_basis_fn(V, t):
+        return jnp.einsum("mi,nid->nmd", bernstein_basis(k, t), interpolating_control_points(V))
+
     nodes = np.arange(k + 1) / k
     M = np.array([[comb(k, i) * (1 - tj) ** (k - i) * tj**i for i in range(k + 1)] for tj in nodes])
 
@@ -49,14 +58,14 @@ def run(size: str = "full"):
     def check(a, b):
         np.testing.assert_allclose(np.asarray(a), b, atol=2e-4 * max(1.0, float(np.abs(b).max())))
 
+    floor = copy_floor((V, t), (n, m, 3), jnp.float32)
     return [
         compare(
-            f"III.7 interpolating Bézier k={k} n={n} m={m}",
-            size,
-            lambda: ours_fn(V, t),
-            "scipy solve + BPoly",
-            peer_fn,
-            copy_floor((V, t), (n, m, 3), jnp.float32),
-            check=check,
-        )
+            f"III.7 Bézier interp. k={k} de Casteljau",
+            size, lambda: ours_fn(V, t), "scipy solve + BPoly", peer_fn, floor, check=check,
+        ),
+        compare(
+            f"III.7 Bézier interp. k={k} basis matrix",
+            size, lambda: ours_basis_fn(V, t), "scipy solve + BPoly", peer_fn, floor, check=check,
+        ),
     ]

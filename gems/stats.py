@@ -34,6 +34,7 @@ import math
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 from scipy import stats as _st
@@ -112,6 +113,10 @@ def _uniform_pm1_cdf(x):
 # the sample
 
 
+_from_matrix = jax.jit(quat.from_matrix)
+_to_matrix = jax.jit(quat.to_matrix)
+
+
 def _kind(shape) -> str:
     if len(shape) >= 2 and tuple(shape[-2:]) == (3, 3):
         return "matrix"
@@ -124,24 +129,21 @@ class _Sample:
     """A flattened sample of rotations with its derived quantities computed once, lazily."""
 
     def __init__(self, rotations, min_n: int = 2):
-        try:
-            arr = jnp.asarray(rotations)
-        except TypeError as err:
-            raise ValueError(f"rotations must be an array of numbers, got {type(rotations).__name__}") from err
-        if not jnp.issubdtype(arr.dtype, jnp.floating):
-            arr = arr.astype(jnp.result_type(float))
+        arr = np.asarray(rotations)  # kept in its own precision (float32 samples stay float32)
+        if not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)):
+            raise ValueError(f"rotations must be an array of real numbers, got dtype {arr.dtype}")
         kind = _kind(arr.shape)
         arr = arr.reshape((-1, 3, 3) if kind == "matrix" else (-1, 4))
         if arr.shape[0] < min_n:
             raise ValueError(f"a statistical test needs at least {min_n} rotations, got {arr.shape[0]}")
-        if not bool(jnp.all(jnp.isfinite(arr))):
+        if not np.all(np.isfinite(arr)):
             raise ValueError("rotations contain NaN or infinite values")
         self.kind, self._arr, self.n = kind, arr, int(arr.shape[0])
 
     @cached_property
     def q(self) -> np.ndarray:
         """Unit quaternions ``(N, 4)`` with ``w >= 0``, float64."""
-        q = quat.from_matrix(self._arr) if self.kind == "matrix" else self._arr
+        q = _from_matrix(jnp.asarray(self._arr, jnp.result_type(float))) if self.kind == "matrix" else self._arr
         q = np.asarray(q, dtype=np.float64)
         q = q / np.linalg.norm(q, axis=-1, keepdims=True)
         return np.where(q[:, :1] < 0, -q, q)
@@ -149,7 +151,7 @@ class _Sample:
     @cached_property
     def m(self) -> np.ndarray:
         """Rotation matrices ``(N, 3, 3)``, float64."""
-        m = quat.to_matrix(self._arr) if self.kind == "quaternion" else self._arr
+        m = _to_matrix(jnp.asarray(self._arr, jnp.result_type(float))) if self.kind == "quaternion" else self._arr
         return np.asarray(m, dtype=np.float64)
 
     @cached_property

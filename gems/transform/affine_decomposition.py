@@ -29,6 +29,7 @@ Graphics Gems II (1991); Golub & Van Loan, *Matrix Computations* (Gram–Schmidt
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import jax
@@ -254,20 +255,21 @@ def _decompose_linear_rowvec(Lrow, method="householder", mirror="z"):
 
 
 def _raise_if_singular(scale, L):
-    """Outside jit: raise if some Gram–Schmidt length is at rounding level, ``min |s_i| <= 64 eps ‖L‖_F``.
+    """Outside jit: raise when a Gram–Schmidt length has lost all its digits, ``|s_i| <= 64 eps |col_i|``.
 
-    Each ``|s_i|`` is at least the smallest singular value, and an exactly singular ``L`` leaves one of
-    them at rounding level, so this flags the matrices that are rank-deficient to working precision.
+    ``s_i`` is the part of column ``i`` orthogonal to the columns before it; when it is at the rounding
+    level of that column, the column is (numerically) a combination of the previous ones and the
+    shears ``(·)/s_i`` are noise. Badly scaled but regular matrices such as ``diag(1e-8, 1, 1e8)`` pass.
     """
     if not is_concrete(L):
         return
     Ln, sn = np.asarray(L), np.abs(np.asarray(scale))
-    tol = 64 * np.finfo(Ln.dtype).eps * np.linalg.norm(Ln, axis=(-2, -1))
+    tol = 64 * np.finfo(Ln.dtype).eps * np.linalg.norm(Ln, axis=-2)
     with np.errstate(invalid="ignore"):
-        bad = np.isfinite(Ln).all((-2, -1)) & ~(sn.min(-1) > tol)
+        bad = np.isfinite(Ln).all((-2, -1)) & ~np.all(sn > tol, axis=-1)
     if np.any(bad):
         raise ValueError(
-            "L is singular to working precision (a Gram-Schmidt length s_i <= 64 eps |L|): "
+            "L is singular to working precision (a Gram-Schmidt length s_i <= 64 eps |column i|): "
             "the shears would be infinite; use decompose_linear_rank2 for a rank-2 map"
         )
 
@@ -300,7 +302,8 @@ def decompose_linear(L, *, method: str = "householder", mirror: str = "z") -> Li
     ------
     ValueError
         Bad shapes or options; outside ``jit``, an ``L`` that is singular to working precision
-        (``min |s_i| <= 64 eps ‖L‖_F``; every ``|s_i| >= σ_min(L)``). Under ``jit`` a
+        (some ``|s_i| <= 64 eps |column i|``: a column is a combination of the previous ones to
+        rounding error). Under ``jit`` a
         rank-deficient ``L`` gives ``s3 = 0`` and infinite or NaN shears (``householder``), or NaN
         everywhere (``classical``, ``modified``); see :func:`decompose_linear_rank2`.
 
@@ -325,9 +328,16 @@ def decompose_linear(L, *, method: str = "householder", mirror: str = "z") -> Li
     """
     _check_method(method, mirror)
     L = _linear(L)
+    f = _decompose_linear_core(L, method, mirror)
+    _raise_if_singular(f.scale, L)
+    return f
+
+
+@functools.partial(jax.jit, static_argnums=(1, 2))
+def _decompose_linear_core(L, method, mirror) -> LinearFactors:
+    # One compiled program per (shape, dtype, method, mirror): eager calls do not pay op-by-op dispatch.
     Rrow, U, s, H1, H2, tan_theta, tan_psi, r_star = _decompose_linear_rowvec(jnp.swapaxes(L, -1, -2), method, mirror)
     shear = jnp.stack([U[..., 0, 1] / s[..., 1], U[..., 0, 2] / s[..., 2], U[..., 1, 2] / s[..., 2]], -1)
-    _raise_if_singular(s, L)
     t = lambda X: jnp.swapaxes(X, -1, -2)  # noqa: E731  (row-vector matrix -> column-vector matrix)
     return LinearFactors(s, t(Rrow), shear, t(H1), t(H2), tan_theta, tan_psi, r_star)
 
@@ -350,9 +360,19 @@ def compose_linear(scale, shear, rotation) -> jax.Array:
     check_trailing_shape(s, (3,), "scale")
     R = as_float(rotation, "rotation")
     if R.ndim >= 1 and R.shape[-1] == 4:
-        R = quat.to_matrix(R)
+        R = _to_matrix(R)
     check_trailing_shape(R, (3, 3), "rotation")
-    return R @ local_shear_matrix(shear) * s[..., None, :]
+    h = as_float(shear, "shear")
+    check_trailing_shape(h, (3,), "shear")
+    return _compose_linear_core(s, h, R)
+
+
+_to_matrix = jax.jit(quat.to_matrix)
+
+
+@jax.jit
+def _compose_linear_core(s, h, R):
+    return R @ local_shear_matrix(h) * s[..., None, :]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -424,9 +444,21 @@ def decompose_linear_rank2(L, *, pivot: bool = True, rtol=None) -> Rank2Factors:
     ``I - w* ⊗ (w* - w)``), so ``P w* = w`` and ``P`` fixes the plane of ``u*, v*``. Because
     ``w · w* = 0`` for rank 2, ``P² = P``; for a full-rank matrix the same formulas still multiply back
     to ``L`` but ``P`` is then no projection. Under ``jit`` nothing is checked: a rank-0 or rank-1
-    ``L`` (or ``pivot=False`` with ``u ∥ v``) gives NaN.
+    ``L`` (or ``pivot=False`` with ``u ∥ v``) makes ``s2`` zero or a rounding error, and the shear
+    ``h`` NaN or meaninglessly large.
     """
     L = _linear(L)
+    if is_concrete(L):
+        sv = np.linalg.svd(np.asarray(L), compute_uv=False)
+        tol = 1000 * np.finfo(np.asarray(L).dtype).eps if rtol is None else rtol
+        ok = (sv[..., 2] <= tol * sv[..., 0]) & (sv[..., 1] > tol * sv[..., 0])
+        if not np.all(ok | np.isnan(sv).any(-1)):
+            raise ValueError(f"L must have rank 2 (σ3 <= {tol:g}·σ1 < σ2); got singular values {np.round(sv, 6).tolist()}")
+    return _rank2_core(L, bool(pivot))
+
+
+@functools.partial(jax.jit, static_argnums=(1,))
+def _rank2_core(L, pivot) -> Rank2Factors:
     Lrow_all = jnp.swapaxes(L, -1, -2)
     if pivot:
         cols = [Lrow_all[..., i, :] for i in range(3)]
@@ -453,12 +485,6 @@ def decompose_linear_rank2(L, *, pivot: bool = True, rtol=None) -> Rank2Factors:
     O = eye - tensor(ws, ws)
     R = jnp.stack([us, vs, ws], axis=-1)
     S = jnp.stack([s1, s2, jnp.ones_like(s1)], -1)
-    if is_concrete(L):
-        sv = np.linalg.svd(np.asarray(L), compute_uv=False)
-        tol = 1000 * np.finfo(np.asarray(L).dtype).eps if rtol is None else rtol
-        ok = (sv[..., 2] <= tol * sv[..., 0]) & (sv[..., 1] > tol * sv[..., 0])
-        if not np.all(ok | np.isnan(sv).any(-1)):
-            raise ValueError(f"L must have rank 2 (σ3 <= {tol:g}·σ1 < σ2); got singular values {np.round(sv, 6).tolist()}")
     return Rank2Factors(S, R, H, tan_theta, P, K, O, Pi)
 
 
@@ -539,7 +565,10 @@ def decompose_affine(M, *, method: str = "householder", mirror: str = "z") -> Af
     """
     L, t = _affine_blocks(M)
     f = decompose_linear(L, method=method, mirror=mirror)
-    return AffineFactors(t, f.rotation, quat.from_matrix(f.rotation), f.shear, f.scale)
+    return AffineFactors(t, f.rotation, _quaternion(f.rotation), f.shear, f.scale)
+
+
+_quaternion = jax.jit(quat.from_matrix)
 
 
 def compose_affine(scale, shear=None, rotation=None, translation=None) -> jax.Array:
@@ -572,7 +601,11 @@ def compose_affine(scale, shear=None, rotation=None, translation=None) -> jax.Ar
     rotation = jnp.eye(3, dtype=s.dtype) if rotation is None else rotation
     translation = jnp.zeros_like(s) if translation is None else as_float(translation, "translation")
     check_trailing_shape(translation, (3,), "translation")
-    L = compose_linear(s, shear, rotation)
+    return _compose_affine_core(s, shear, compose_linear(s, shear, rotation), translation)
+
+
+@jax.jit
+def _compose_affine_core(s, shear, L, translation):
     batch = jnp.broadcast_shapes(L.shape[:-2], translation.shape[:-1])
     L = jnp.broadcast_to(L, batch + (3, 3))
     t = jnp.broadcast_to(translation, batch + (3,)).astype(L.dtype)

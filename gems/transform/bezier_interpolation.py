@@ -109,12 +109,15 @@ def bernstein_basis(k: int, t) -> jax.Array:
 
 @functools.partial(jax.jit, static_argnums=0)
 def _bernstein(k: int, t: jax.Array) -> jax.Array:
+    # Fixed-length recurrence: after r rounds entries i > r are still exactly 0, so one
+    # (k+1)-vector and a rolled loop suffice (compile time independent of k).
     t = t[..., None]
-    b = jnp.ones_like(t)
-    zero = jnp.zeros_like(t)
-    for _ in range(k):
-        b = jnp.concatenate([(1 - t) * b, zero], axis=-1) + jnp.concatenate([zero, t * b], axis=-1)
-    return b
+    b0 = jnp.zeros(t.shape[:-1] + (k + 1,), t.dtype).at[..., 0].set(1)
+
+    def round_(_, b):
+        return (1 - t) * b + t * jnp.concatenate([jnp.zeros_like(b[..., :1]), b[..., :-1]], axis=-1)
+
+    return jax.lax.fori_loop(0, k, round_, b0)
 
 
 def bernstein_matrix(nodes) -> jax.Array:
@@ -352,6 +355,8 @@ def _de_casteljau(P: jax.Array, t: jax.Array) -> jax.Array:
     dtype = jnp.result_type(P.dtype, t.dtype)
     P, t = P.astype(dtype), t.astype(dtype)[..., None, None]
     b = P
+    # Unrolled (k is static): XLA fuses the whole triangle into one elementwise kernel, which is
+    # several times faster than a rolled loop that materialises every level.
     for _ in range(P.shape[-2] - 1):
         b = (1 - t) * b[..., :-1, :] + t * b[..., 1:, :]
     batch = jnp.broadcast_shapes(P.shape[:-2], t.shape[:-2])

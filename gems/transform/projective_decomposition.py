@@ -25,6 +25,7 @@ References: Goldman, GG III.2 (1992); Goldman, "Matrices and transformations", G
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import jax
@@ -238,7 +239,7 @@ def affine_then_projective(M, *, rcond=None, rtol=None) -> ProjectiveFactors:
     the origin onto the plane ``Ω · q = 1`` (p. 102).
     """
     M = _matrix(M)
-    A, Ms, omega, d_star, res = _affine_projective_rowvec(_T(M), rcond)
+    A, Ms, omega, d_star, res = _affine_projective_core(M, None if rcond is None else float(rcond))
     if is_concrete(M):
         Ln, n = np.asarray(M[..., :3, :3]), np.asarray(M[..., 3, :3])
         scale = np.linalg.norm(n, axis=-1) + np.linalg.norm(Ln, axis=(-2, -1)) * np.linalg.norm(np.asarray(omega), axis=-1)
@@ -249,7 +250,13 @@ def affine_then_projective(M, *, rcond=None, rtol=None) -> ProjectiveFactors:
                 "n is not in the image of L^T (or L is singular): M has no affine * pure-projective "
                 "factorisation" + ("" if rcond is not None else "; pass rcond to allow a singular L")
             )
-    return ProjectiveFactors(_T(A), _T(Ms), omega, d_star, res)
+    return ProjectiveFactors(A, Ms, omega, d_star, res)
+
+
+@functools.partial(jax.jit, static_argnums=(1,))
+def _affine_projective_core(M, rcond):
+    A, Ms, omega, d_star, res = _affine_projective_rowvec(_T(M), rcond)
+    return _T(A), _T(Ms), omega, d_star, res
 
 
 # ---------------------------------------------------------------------------------------------
@@ -284,12 +291,18 @@ class PerspectiveFactors(NamedTuple):
     d_star: jax.Array
 
 
-def _eye_and_plane(M, rtol):
-    """Eye ``E = (-L⁻¹ t, 1)`` (``M E = 0``), the plane ``S: n · p = 1 - d``, and the checks."""
+@jax.jit
+def _eye_core(M):
     L, t, n, d = split_blocks(M)
     e = -jnp.linalg.solve(L, t[..., :, None])[..., 0]
     omega = jnp.linalg.solve(_T(L), n[..., :, None])[..., 0]
     d_star = d - jnp.sum(t * omega, axis=-1)
+    return L, t, n, d, e, omega, d_star
+
+
+def _eye_and_plane(M, rtol):
+    """Eye ``E = (-L⁻¹ t, 1)`` (``M E = 0``), the plane ``S: n · p = 1 - d``, and the checks."""
+    L, t, n, d, e, omega, d_star = _eye_core(M)
     if is_concrete(M):
         Mn = np.asarray(M)
         Ln = Mn[..., :3, :3]
@@ -340,6 +353,11 @@ def perspective_then_affine(M, *, rtol=None) -> PerspectiveFactors:
     """
     M = _matrix(M)
     L, t, n, d, e, _, d_star = _eye_and_plane(M, rtol)
+    return _perspective_then_affine_core(L, t, n, d, e, d_star)
+
+
+@jax.jit
+def _perspective_then_affine_core(L, t, n, d, e, d_star):
     c = 1 - d
     R = perspective_matrix(e, n, c)
     return PerspectiveFactors(R, _affine_of(L, t), e, n, c, d_star)
@@ -369,7 +387,11 @@ def affine_then_perspective(M, *, rtol=None) -> PerspectiveFactors:
     plane are computed here from their definitions, so the two can be compared.
     """
     M = _matrix(M)
-    L, t, n, d, e, omega, d_star = _eye_and_plane(M, rtol)
+    return _affine_then_perspective_core(*_eye_and_plane(M, rtol))
+
+
+@jax.jit
+def _affine_then_perspective_core(L, t, n, d, e, omega, d_star):
     eye = jnp.einsum("...ij,...j->...i", L, e) + t
     c = (1 - d) + jnp.sum(omega * t, axis=-1)  # A(S): n·p = 1-d  <=>  Ω·(L p + t) = 1 - d + Ω·t
     R = perspective_matrix(eye, omega, c)

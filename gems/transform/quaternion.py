@@ -17,7 +17,7 @@ import jax
 import jax.numpy as jnp
 
 from gems._validate import as_float, check_integer, check_trailing_shape, check_values
-from gems.safe_math import safe_norm, sinc
+from gems.safe_math import safe_norm
 
 __all__ = [
     "identity",
@@ -198,35 +198,75 @@ def rotate(q, v) -> jax.Array:
     return v + w * t + jnp.cross(u, t)
 
 
+def _series_cut(dtype):
+    """Below this value of the squared argument the Taylor polynomials below are exact to rounding."""
+    return jnp.finfo(dtype).eps ** 0.25
+
+
+def _cos_sqrt(s):
+    """``cos(√s)`` for ``s >= 0``: an entire function of ``s``, smooth to every order at ``s = 0``.
+
+    Writing the even functions of a norm as functions of the *squared* norm keeps their higher
+    derivatives right at 0 (``cos(safe_norm(v))`` has the right gradient there but a zero Hessian).
+    """
+    small = s < _series_cut(s.dtype)
+    r = jnp.sqrt(jnp.where(small, 1.0, s))
+    return jnp.where(small, 1.0 - s / 2.0 * (1.0 - s / 12.0 * (1.0 - s / 30.0)), jnp.cos(r))
+
+
+def _sinc_sqrt(s):
+    """``sin(√s)/√s`` for ``s >= 0`` (entire in ``s``; 1 at 0), smooth to every order at ``s = 0``."""
+    small = s < _series_cut(s.dtype)
+    r = jnp.sqrt(jnp.where(small, 1.0, s))
+    return jnp.where(small, 1.0 - s / 6.0 * (1.0 - s / 20.0 * (1.0 - s / 42.0)), jnp.sin(r) / r)
+
+
+def _atan2_ratio(s, w):
+    """``atan2(√s, w)/√s`` for ``s >= 0``: ``1/w`` at ``s = 0`` when ``w > 0`` (smooth there), 0 when ``w <= 0``.
+
+    For ``w > 0`` and small ``u = s/w²`` it is ``(1 - u/3 + u²/5 - u³/7 + u⁴/9)/w``; at ``s = 0``,
+    ``w <= 0`` the true value is infinite (the logarithm of a negative real has no preferred axis)
+    and 0 is returned. Finite gradients everywhere (double ``where``).
+    """
+    pos = w > 0
+    wp = jnp.where(pos, w, 1.0)
+    u = s / (wp * wp)
+    series = pos & (u < _series_cut(s.dtype))
+    us = jnp.where(series, u, 0.0)
+    g = (1.0 - us * (1.0 / 3.0 - us * (1.0 / 5.0 - us * (1.0 / 7.0 - us / 9.0)))) / wp
+    zero = s == 0
+    r = jnp.sqrt(jnp.where(zero | series, 1.0, s))
+    exact = jnp.where(zero, 0.0, jnp.arctan2(r, w) / r)
+    return jnp.where(series, g, exact)
+
+
 def exp(q) -> jax.Array:
     """Quaternion exponential, ``e^w (cos|v|, sin|v| v/|v|)`` for ``q = (w, v)``.
 
     For a pure quaternion ``(0, θ n / 2)`` this is the unit quaternion of the rotation by θ about n.
-    Smooth everywhere, gradients included (``sin|v|/|v|`` uses :func:`gems.safe_math.sinc`).
+    Smooth everywhere, derivatives of every order included: ``cos|v|`` and ``sin|v|/|v|`` are
+    evaluated as functions of ``|v|²``.
     """
     q = _q(q)
     v = q[..., 1:]
-    r = safe_norm(v)
+    s = jnp.sum(v * v, axis=-1)
     ew = jnp.exp(q[..., :1])
-    return ew * jnp.concatenate([jnp.cos(r)[..., None], sinc(r)[..., None] * v], axis=-1)
+    return ew * jnp.concatenate([_cos_sqrt(s)[..., None], _sinc_sqrt(s)[..., None] * v], axis=-1)
 
 
 def log(q) -> jax.Array:
     """Principal quaternion logarithm, ``(log|q|, atan2(|v|, w) v/|v|)``.
 
     For a unit quaternion the scalar part is 0 and the vector part is half the rotation vector when
-    ``w >= 0``. At ``v = 0`` with ``w > 0`` the result is ``(log w, 0)`` with finite gradients; at
-    ``v = 0`` with ``w < 0`` the logarithm is not unique (any axis): ``(log|w|, 0)`` is returned.
+    ``w >= 0``. At ``v = 0`` with ``w > 0`` the result is ``(log w, 0)``, smooth there (derivatives
+    of every order); at ``v = 0`` with ``w < 0`` the logarithm is not unique (any axis):
+    ``(log|w|, 0)`` is returned. The zero quaternion gives ``-inf`` in the scalar part.
     """
     q = _q(q)
     w, v = q[..., 0], q[..., 1:]
-    s = safe_norm(v)
-    r = jnp.sqrt(w * w + s * s)
-    ang = jnp.arctan2(s, w)
-    # atan2(s, w) / s -> 1 / w as s -> 0 (w > 0); double where keeps the gradient finite.
-    small = s == 0
-    coef = jnp.where(small, jnp.where(w > 0, 1.0 / jnp.where(w == 0, 1.0, w), 0.0), ang / jnp.where(small, 1.0, s))
-    return jnp.concatenate([jnp.log(r)[..., None], coef[..., None] * v], axis=-1)
+    s = jnp.sum(v * v, axis=-1)
+    coef = _atan2_ratio(s, w)
+    return jnp.concatenate([0.5 * jnp.log(w * w + s)[..., None], coef[..., None] * v], axis=-1)
 
 
 def power(q, t) -> jax.Array:
@@ -293,9 +333,10 @@ def _spin_frame(q0, q1):
     components of the difference ``D = B - A`` orthogonal to ``a`` and to ``b``: ``D`` is computed
     without cancellation error (a floating-point difference is exact to rounding *of the result*),
     so the tangent, and with it the spin axis, is accurate to a few ulps even when θ is tiny, where
-    the gem's two-term formula loses ``eps/θ``. Returns ``a, b, Pa, Pb, theta, deg`` with
-    ``Pa = ⊥_a(D)/|B|``, ``Pb = ⊥_b(-D)/|A|`` (both of length sin θ) and ``deg`` true where sin θ is
-    at rounding level (no spin axis).
+    the gem's two-term formula loses ``eps/θ``. Returns ``a, b, Pa, Pb, theta, theta2, deg`` with
+    ``Pa = ⊥_a(D)/|B|``, ``Pb = ⊥_b(-D)/|A|`` (both of length sin θ), θ and θ² (the latter smooth
+    in the inputs at θ = 0, for the even functions of θ) and ``deg`` true where sin θ is at
+    rounding level (no spin axis).
     """
     c = jnp.sum(q0 * q1, axis=-1)
     B = jnp.where((c < 0)[..., None], -q1, q1)
@@ -306,10 +347,12 @@ def _spin_frame(q0, q1):
     D = B - A
     Pa = D - jnp.sum(a * D, axis=-1, keepdims=True) * a  # ⊥_a(B - A) = ⊥_a(B), length |B| sin θ
     Pb = jnp.sum(b * D, axis=-1, keepdims=True) * b - D  # ⊥_b(A - B) = ⊥_b(A), length |A| sin θ
-    sa = safe_norm(Pa)
-    theta = jnp.arctan2(sa, jnp.sum(a * B, axis=-1))  # in [0, π/2]
-    deg = sa <= _SPIN_AXIS_ULPS * jnp.finfo(A.dtype).eps * nB
-    return a, b, Pa / nB[..., None], Pb / nA[..., None], theta, deg
+    s2 = jnp.sum(Pa * Pa, axis=-1)
+    c = jnp.sum(a * B, axis=-1)  # |B| cos θ >= 0
+    theta = jnp.arctan2(safe_norm(Pa), c)  # in [0, π/2]
+    theta2 = s2 * _atan2_ratio(s2, c) ** 2  # θ², a smooth function of Pa at Pa = 0
+    deg = s2 <= (_SPIN_AXIS_ULPS * jnp.finfo(A.dtype).eps * nB) ** 2
+    return a, b, Pa / nB[..., None], Pb / nA[..., None], theta, theta2, deg
 
 
 def _unit(P, deg):
@@ -395,7 +438,7 @@ def slerp(q0, q1, t, spins=0) -> jax.Array:
     (5, 4)
     """
     q0, q1, k, t = _spin_args(q0, q1, spins, t)
-    a, b, Pa, Pb, theta, deg = _spin_frame(q0, q1)
+    a, b, Pa, Pb, theta, theta2, deg = _spin_frame(q0, q1)
     k = jnp.where(deg, 0.0, k)  # no axis: no spins
     near = t <= 0.5  # evaluate from the nearer key: the end key is then hit exactly
     tau = jnp.where(near, t, 1.0 - t)
@@ -404,10 +447,12 @@ def slerp(q0, q1, t, spins=0) -> jax.Array:
     U = jnp.where(near[..., None], _unit(Pa, deg), _unit(Pb, deg))
     sign = jnp.where(near, 1.0, _sincospi(k)[1])  # (-1)^k on the way back from the end key
     spi, cpi = _sincospi(tau * k)
-    st, ct = jnp.sin(tau * theta), jnp.cos(tau * theta)
-    # cos(τφ) and sin(τφ)·p, with sin(τθ)/sin θ written as τ sinc(τθ)/sinc θ (smooth at θ = 0)
-    cos_phi = ct * cpi - st * spi
-    w_small = tau * sinc(tau * theta) / sinc(theta) * cpi
+    # cos(τφ) and sin(τφ)·p with τφ = τθ + πτk; the even functions of θ are evaluated from θ², and
+    # sin(τθ)/sin θ as τ sinc(τθ)/sinc θ, so that for k = 0 the path is smooth through θ = 0.
+    tt2 = tau * tau * theta2
+    ct = _cos_sqrt(tt2)
+    cos_phi = ct * cpi - jnp.sin(tau * theta) * spi
+    w_small = tau * _sinc_sqrt(tt2) / _sinc_sqrt(theta2) * cpi
     q = cos_phi[..., None] * x + w_small[..., None] * P + (ct * spi)[..., None] * U
     return sign[..., None] * q
 
@@ -462,9 +507,9 @@ def angular_velocity(q0, q1, spins=0, frame: str = "world") -> jax.Array:
     if frame not in ("world", "body"):
         raise ValueError(f'frame must be "world" or "body", got {frame!r}')
     q0, q1, k = _spin_args(q0, q1, spins)
-    a, _, Pa, _, theta, deg = _spin_frame(q0, q1)
+    a, _, Pa, _, _, theta2, deg = _spin_frame(q0, q1)
     k = jnp.where(deg, 0.0, k)
     # dq/dt at t = 0 is φ p with p = Pa / sin θ; θ/sin θ = 1/sinc θ is smooth at θ = 0.
-    qdot = Pa / sinc(theta)[..., None] + (k * jnp.pi)[..., None] * _unit(Pa, deg)
+    qdot = Pa / _sinc_sqrt(theta2)[..., None] + (k * jnp.pi)[..., None] * _unit(Pa, deg)
     prod = multiply(qdot, conjugate(a)) if frame == "world" else multiply(conjugate(a), qdot)
     return 2.0 * prod[..., 1:]

@@ -31,6 +31,7 @@ subgroup algorithm.
 from __future__ import annotations
 
 import math
+from functools import partial
 
 import jax
 import jax.numpy as jnp
@@ -85,8 +86,9 @@ def _cube_point(x, name: str = "x") -> jax.Array:
     x = as_float(x, name)
     check_trailing_shape(x, (3,), name)
     if is_concrete(x) and x.size:
-        lo, hi = float(jnp.nanmin(x)), float(jnp.nanmax(x))
-        check_values(lambda a: (a >= 0) & (a <= 1), x, f"{name} must lie in the unit cube [0, 1]^3, got values in [{lo}, {hi}]")
+        a = np.asarray(x)
+        lo, hi = np.nanmin(a), np.nanmax(a)  # NaN passes, as in check_values
+        check_values(lambda v: (v >= 0) & (v <= 1), a, f"{name} must lie in the unit cube [0, 1]^3, got values in [{lo}, {hi}]")
     return x
 
 
@@ -155,6 +157,9 @@ def _arvo(x1, x2, x3):
     return jnp.stack([jnp.stack(r, axis=-1) for r in rows], axis=-2)
 
 
+_arvo_kernel = jax.jit(lambda x: _arvo(x[..., 0], x[..., 1], x[..., 2]))
+
+
 def arvo_matrix(x) -> jax.Array:
     """Arvo's rotation ``M = −H R`` of a point of the unit cube, ``(..., 3) -> (..., 3, 3)``.
 
@@ -197,8 +202,7 @@ def arvo_matrix(x) -> jax.Array:
     --------
     >>> M = arvo_matrix(jnp.array([0.5, 0.3, 0.0]))   # θ = π and no deflection: the identity
     """
-    x = _cube_point(x)
-    return _arvo(x[..., 0], x[..., 1], x[..., 2])
+    return _arvo_kernel(_cube_point(x))
 
 
 def arvo_inverse(m) -> jax.Array:
@@ -211,6 +215,11 @@ def arvo_inverse(m) -> jax.Array:
     """
     m = as_float(m, "M")
     check_trailing_shape(m, (3, 3), "M")
+    return _arvo_inverse(m)
+
+
+@jax.jit
+def _arvo_inverse(m):
     x3 = jnp.clip(0.5 * (1.0 - m[..., 2, 2]), 0.0, 1.0)
     phi = jnp.arctan2(m[..., 1, 2], m[..., 0, 2])
     x2 = jnp.mod(phi / _TWO_PI, 1.0)
@@ -237,6 +246,9 @@ def _subgroup(x0, x1, x2, root=True):
     else:  # the bug kept as a negative control
         r1, r2 = 1.0 - x0, x0
     return jnp.stack([c2 * r2, s1 * r1, c1 * r1, s2 * r2], axis=-1)
+
+
+_subgroup_kernel = jax.jit(lambda x: _subgroup(x[..., 0], x[..., 1], x[..., 2]))
 
 
 def subgroup_quaternion(x) -> jax.Array:
@@ -266,8 +278,7 @@ def subgroup_quaternion(x) -> jax.Array:
     --------
     >>> subgroup_quaternion(jnp.array([1.0, 0.0, 0.0]))   # r₂ = 1, θ₂ = 0: the identity (1, 0, 0, 0)
     """
-    x = _cube_point(x)
-    return _subgroup(x[..., 0], x[..., 1], x[..., 2])
+    return _subgroup_kernel(_cube_point(x))
 
 
 def subgroup_inverse(q) -> jax.Array:
@@ -278,6 +289,13 @@ def subgroup_inverse(q) -> jax.Array:
     a radius vanishes its angle is arbitrary and 0 is returned. ``−q`` (the same rotation) has the
     preimage ``X + (0, ½, ½)`` mod 1.
     """
+    q = as_float(q, "q")
+    check_trailing_shape(q, (4,), "q")
+    return _subgroup_inverse(q)
+
+
+@jax.jit
+def _subgroup_inverse(q):
     q = quat.normalize(q)
     w, x, y, z = jnp.moveaxis(q, -1, 0)
     x0 = jnp.clip(w * w + z * z, 0.0, 1.0)
@@ -295,9 +313,13 @@ def uniform_cube(key, shape=(), dtype=None) -> jax.Array:
     """Uniform points of ``[0, 1)³``, shape ``shape + (3,)``; the input of every sampler here.
 
     For float32 one 64-bit random word per point is cut into 21 + 21 + 22 bits (the third
-    coordinate, which goes through a square root in both gems, gets 22), so a point costs two
-    32-bit words of the key's generator instead of three; every coordinate is a multiple of
-    ``2⁻²¹`` (``2⁻²²``). For float64 each coordinate is ``jax.random.uniform`` (52 bits).
+    coordinate, which goes through a square root in both gems, gets 22); every coordinate is a
+    multiple of ``2⁻²¹`` (``2⁻²²``). With a threefry key (JAX's default) the word is one
+    evaluation of the Threefry-2x32 hash of the point's index, the generator JAX itself uses,
+    computed inline so that it fuses with the rotation formulas (``jax.random.bits`` would spend
+    two hash evaluations per point and a round trip through memory); for other key types it is
+    two words of ``jax.random.bits``. For float64 each coordinate is ``jax.random.uniform``
+    (52 bits). The same key always gives the same points.
 
     Parameters
     ----------
@@ -307,11 +329,64 @@ def uniform_cube(key, shape=(), dtype=None) -> jax.Array:
     dtype : floating dtype, optional
         Default: JAX's default float (float32 unless x64 is enabled).
     """
-    shape, dtype = _shape(shape), _dtype(dtype)
+    return _uniform_cube(key, _shape(shape), _dtype(dtype))
+
+
+_ROTATIONS = ((13, 15, 26, 6), (17, 29, 16, 24))
+
+
+def _threefry2x32(k0, k1, x0, x1):
+    """The Threefry-2x32 hash with 20 rounds (Salmon et al. 2011), unrolled; uint32 in and out.
+
+    The same function as ``jax.extend.random.threefry_2x32`` (the hash behind JAX's default PRNG),
+    written out so that XLA fuses it with whatever consumes the bits: on CPU JAX lowers its own
+    copy to a loop that stores its state in memory after every four rounds.
+    """
+    ks = (k0, k1, k0 ^ k1 ^ np.uint32(0x1BD11BDA))
+    x0, x1 = x0 + ks[0], x1 + ks[1]
+    for i in range(5):
+        for r in _ROTATIONS[i % 2]:
+            x0 = x0 + x1
+            x1 = (x1 << np.uint32(r)) | (x1 >> np.uint32(32 - r))
+            x1 = x1 ^ x0
+        x0 = x0 + ks[(i + 1) % 3]
+        x1 = x1 + ks[(i + 2) % 3] + np.uint32(i + 1)
+    return x0, x1
+
+
+def _threefry_words(key):
+    """The two uint32 key words of a threefry key (typed or raw), or None for other generators."""
+    if jax.dtypes.issubdtype(key.dtype, jax.dtypes.prng_key):
+        if key.shape != ():
+            raise ValueError(f"key must be a single key, got an array of keys of shape {key.shape}")
+        if str(jax.random.key_impl(key)) != "threefry2x32":
+            return None
+        data = jax.random.key_data(key)
+    else:
+        data = jnp.asarray(key)
+        if data.shape != (2,) or data.dtype != jnp.uint32:
+            return None
+    return data[0], data[1]
+
+
+@partial(jax.jit, static_argnums=(1, 2))
+def _uniform_cube(key, shape, dtype):
     if dtype.itemsize > 4:
         return jax.random.uniform(key, shape + (3,), dtype=dtype)
-    b = jax.random.bits(key, shape + (2,), dtype=jnp.uint32)
-    hi, lo = b[..., 0], b[..., 1]
+    n = math.prod(shape)
+    words = _threefry_words(key)
+    if words is None or n >= 2**32:  # another generator (rbg, ...): its own bits, two words a point
+        b = jax.random.bits(key, shape + (2,), dtype=jnp.uint32)
+        hi, lo = b[..., 0], b[..., 1]
+    else:
+        # One Threefry evaluation per point, on the counter (0, i), under a key derived from the
+        # caller's by one more hash (so these words differ from jax.random.bits(key, ...)).
+        k0, k1 = _threefry2x32(*words, np.uint32(0x72616E64), np.uint32(0x726F7433))
+        i = jax.lax.iota(jnp.uint32, n).reshape(shape)
+        hi, lo = _threefry2x32(k0, k1, jnp.zeros_like(i), i)
+        # Materialise the words: fused into the (concatenating) consumer, XLA would re-evaluate
+        # the hash once per output component.
+        hi, lo = jax.lax.optimization_barrier((hi, lo))
     u1 = hi >> 11
     u2 = ((hi & 0x7FF) << 10) | (lo >> 22)
     u3 = lo & 0x3FFFFF
@@ -331,8 +406,11 @@ def jittered_cube(key, n_per_axis: int, shape=(), dtype=None) -> jax.Array:
     """
     if not isinstance(n_per_axis, (int, np.integer)) or isinstance(n_per_axis, bool) or n_per_axis < 1:
         raise ValueError(f"n_per_axis must be a positive integer, got {n_per_axis!r}")
-    n = int(n_per_axis)
-    shape, dtype = _shape(shape), _dtype(dtype)
+    return _jittered_cube(key, int(n_per_axis), _shape(shape), _dtype(dtype))
+
+
+@partial(jax.jit, static_argnums=(1, 2, 3))
+def _jittered_cube(key, n, shape, dtype):
     g = jnp.arange(n, dtype=dtype)
     cells = jnp.stack(jnp.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(n**3, 3)
     u = jax.random.uniform(key, shape + (n**3, 3), dtype=dtype)
@@ -362,7 +440,12 @@ def arvo_random(key, shape=(), dtype=None) -> jax.Array:
     --------
     >>> M = arvo_random(jax.random.key(0), (1000,))   # (1000, 3, 3)
     """
-    x = uniform_cube(key, shape, dtype)
+    return _arvo_random(key, _shape(shape), _dtype(dtype))
+
+
+@partial(jax.jit, static_argnums=(1, 2))
+def _arvo_random(key, shape, dtype):
+    x = _uniform_cube(key, shape, dtype)
     return _arvo(x[..., 0], x[..., 1], x[..., 2])
 
 
@@ -372,7 +455,12 @@ def subgroup_random(key, shape=(), dtype=None) -> jax.Array:
     ``subgroup_quaternion(uniform_cube(key, shape, dtype))`` without the value checks; GG III.6,
     p. 129.
     """
-    x = uniform_cube(key, shape, dtype)
+    return _subgroup_random(key, _shape(shape), _dtype(dtype))
+
+
+@partial(jax.jit, static_argnums=(1, 2))
+def _subgroup_random(key, shape, dtype):
+    x = _uniform_cube(key, shape, dtype)
     return _subgroup(x[..., 0], x[..., 1], x[..., 2])
 
 
@@ -383,7 +471,11 @@ def gaussian_quaternion(key, shape=(), dtype=None) -> jax.Array:
     direction is uniform on S³. This is also what ``scipy.spatial.transform.Rotation.random`` does.
     The zero vector, the only point with no direction, has probability zero.
     """
-    shape, dtype = _shape(shape), _dtype(dtype)
+    return _gaussian_quaternion(key, _shape(shape), _dtype(dtype))
+
+
+@partial(jax.jit, static_argnums=(1, 2))
+def _gaussian_quaternion(key, shape, dtype):
     g = jax.random.normal(key, shape + (4,), dtype=dtype)
     return g / jnp.linalg.norm(g, axis=-1, keepdims=True)
 
@@ -415,8 +507,13 @@ def wobble(key, shape=(), d=0.1, centred: bool = True) -> jax.Array:
     """
     if is_concrete(d):
         check_values(lambda a: (a >= 0) & (a <= 1), jnp.asarray(d), f"d must lie in [0, 1], got {d!r}")
-    x = uniform_cube(key, shape)
-    d = jnp.asarray(d, x.dtype)
+    return _wobble(key, _shape(shape), _dtype(None), d, bool(centred))
+
+
+@partial(jax.jit, static_argnums=(1, 2, 4))
+def _wobble(key, shape, dtype, d, centred):
+    x = _uniform_cube(key, shape, dtype)
+    d = jnp.asarray(d, dtype)
     x1 = (0.5 + d * (x[..., 0] - 0.5)) if centred else d * x[..., 0]
     return _arvo(x1, x[..., 1], d * x[..., 2])
 
@@ -434,7 +531,11 @@ def wrong_axis_angle(key, shape=(), dtype=None) -> jax.Array:
     mean of ``|w|``: ``2/π`` instead of ``4/(3π)``. Its axis is uniform and independent of the
     angle, so an axis-only test cannot see the error. A negative control; never use it to sample.
     """
-    shape, dtype = _shape(shape), _dtype(dtype)
+    return _wrong_axis_angle(key, _shape(shape), _dtype(dtype))
+
+
+@partial(jax.jit, static_argnums=(1, 2))
+def _wrong_axis_angle(key, shape, dtype):
     u = jax.random.uniform(key, shape + (3,), dtype=dtype)
     z = 2.0 * u[..., 0] - 1.0
     c, s = _sincos_2pi(u[..., 1])
@@ -452,7 +553,11 @@ def wrong_normalized_cube(key, shape=(), dtype=None) -> jax.Array:
     blind to it; fourth-order moments and the angle distribution are not. A negative control.
     (With rejection of points outside the unit ball the method would be correct.)
     """
-    shape, dtype = _shape(shape), _dtype(dtype)
+    return _wrong_normalized_cube(key, _shape(shape), _dtype(dtype))
+
+
+@partial(jax.jit, static_argnums=(1, 2))
+def _wrong_normalized_cube(key, shape, dtype):
     u = jax.random.uniform(key, shape + (4,), dtype=dtype, minval=-1.0, maxval=1.0)
     return quat.normalize(u)
 
@@ -465,7 +570,11 @@ def wrong_euler_angles(key, shape=(), dtype=None) -> jax.Array:
     is blind) and the distribution is invariant under turns about z on either side (an invariance
     test with such a turn is blind). A negative control.
     """
-    shape, dtype = _shape(shape), _dtype(dtype)
+    return _wrong_euler_angles(key, _shape(shape), _dtype(dtype))
+
+
+@partial(jax.jit, static_argnums=(1, 2))
+def _wrong_euler_angles(key, shape, dtype):
     u = jax.random.uniform(key, shape + (3,), dtype=dtype)
     ez = jnp.array([0.0, 0.0, 1.0], dtype)
     ey = jnp.array([0.0, 1.0, 0.0], dtype)
@@ -484,7 +593,12 @@ def wrong_subgroup_no_sqrt(key, shape=(), dtype=None) -> jax.Array:
     ``E[qqᵀ] = I/4`` exactly (the Bingham test is blind). A negative control (GG III.6, p. 130,
     explains why the square root is needed).
     """
-    x = uniform_cube(key, shape, dtype)
+    return _wrong_subgroup_no_sqrt(key, _shape(shape), _dtype(dtype))
+
+
+@partial(jax.jit, static_argnums=(1, 2))
+def _wrong_subgroup_no_sqrt(key, shape, dtype):
+    x = _uniform_cube(key, shape, dtype)
     return quat.normalize(_subgroup(x[..., 0], x[..., 1], x[..., 2], root=False))
 
 

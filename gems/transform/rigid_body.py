@@ -468,22 +468,29 @@ def rk4_step(
 # ----------------------------------------------------------------------------------------------------------
 # Lie–Poisson splitting of the free rigid body
 
-_EYE_AXES = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
-
-
-def _axis_flow(q, L, moments, axis, tau):
-    """Exact flow of ``H_axis = Π_axis² / (2 I_axis)`` for time ``tau``: a rotation about the body axis."""
-    Pi = quat.rotate(quat.conjugate(q), L)
-    half = 0.5 * tau * Pi[..., axis] / moments[..., axis]
-    e = jnp.asarray(_EYE_AXES[axis], dtype=q.dtype)
-    dq = jnp.concatenate([jnp.cos(half)[..., None], jnp.sin(half)[..., None] * e], axis=-1)
-    return quat.multiply(q, dq)
+# Strang splitting of H = H1 + H2 + H3: φ1(τ/2) φ2(τ/2) φ3(τ) φ2(τ/2) φ1(τ/2), as (axis, fraction of τ).
+_STRANG = ((0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5))
 
 
 def _strang_free(q, L, moments, tau):
-    # H = H1 + H2 + H3; symmetric composition φ1(τ/2) φ2(τ/2) φ3(τ) φ2(τ/2) φ1(τ/2), second order.
-    for axis, frac in ((0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)):
-        q = _axis_flow(q, L, moments, axis, frac * tau)
+    """Second-order free rotation: the five exact axis flows of ``_STRANG``.
+
+    Each flow of ``H_i = Π_i² / (2 I_i)`` keeps ``Π_i`` constant and turns the body about its ``i``-th axis
+    by ``φ = τ Π_i / I_i``: ``q ← q ⊗ (cos φ/2, sin φ/2 e_i)``. The flows run in a ``lax.scan`` over the
+    table (axis as a one-hot row) rather than unrolled: XLA's compile time for the unrolled order-4 step's
+    derivative is ~20× larger.
+    """
+    onehot = jnp.asarray([np.eye(3)[a] for a, _ in _STRANG], dtype=q.dtype)
+    frac = jnp.asarray([f for _, f in _STRANG], dtype=q.dtype)
+
+    def flow(q, row):
+        e, c = row
+        Pi = quat.rotate(quat.conjugate(q), L)
+        half = 0.5 * c * tau * jnp.sum(Pi * e, axis=-1) / jnp.sum(moments * e, axis=-1)
+        dq = jnp.concatenate([jnp.cos(half)[..., None], jnp.sin(half)[..., None] * e], axis=-1)
+        return quat.multiply(q, dq), None
+
+    q, _ = jax.lax.scan(flow, q, (onehot, frac))
     return q
 
 

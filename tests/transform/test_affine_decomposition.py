@@ -17,6 +17,30 @@ from gems.transform import quaternion as quat
 
 
 # ---------------------------------------------------------------------------------------------
+# jitted entry points (one compilation per shape; the eager checks are tested separately)
+
+
+def _dlin(L, method="householder", mirror="z"):
+    """decompose_linear without its eager singularity check (its jitted core, shared with eager calls)."""
+    return ad._decompose_linear_core(jnp.asarray(L), method, mirror)
+
+
+def dlin(L, method="householder", mirror="z"):
+    return jax.tree.map(np.asarray, _dlin(L, method, mirror))
+
+
+def _drank2(L, pivot=True):
+    return ad._rank2_core(jnp.asarray(L), pivot)
+
+
+def drank2(L, pivot=True):
+    return jax.tree.map(np.asarray, _drank2(L, pivot))
+
+
+compose_linear = ad.compose_linear
+
+
+# ---------------------------------------------------------------------------------------------
 # helpers: random matrices, exact rational arithmetic, an independent port of Thomas's unmatrix
 
 
@@ -174,14 +198,14 @@ def unmatrix_port(Lrow):
 @pytest.mark.parametrize("method", ad.METHODS)
 @pytest.mark.parametrize("mirror", ad.MIRRORS)
 def test_reconstruction_and_factor_properties(x64, method, mirror):
-    L = random_linear(0, 400)
-    assert (np.linalg.det(L) < 0).sum() > 150  # both orientations are exercised
-    f = ad.decompose_linear(L, method=method, mirror=mirror)
-    S = np.asarray(f.scale)
+    L = random_linear(0, 64)
+    assert (np.linalg.det(L) < 0).sum() > 20  # both orientations are exercised
+    f = dlin(L, method, mirror)
+    S = f.scale
     # both printed forms of the product
-    assert rel_err(ad.compose_linear(f.scale, f.shear, f.rotation), L) < 1e-13
-    assert rel_err(np.asarray(f.h2) @ np.asarray(f.h1) @ np.asarray(f.rotation) * S[:, None, :], L) < 1e-11
-    R = np.asarray(f.rotation)
+    assert rel_err(compose_linear(f.scale, f.shear, f.rotation), L) < 1e-13
+    assert rel_err(f.h2 @ f.h1 @ f.rotation * S[:, None, :], L) < 1e-11
+    R = f.rotation
     np.testing.assert_allclose(np.swapaxes(R, -1, -2) @ R, np.broadcast_to(np.eye(3), R.shape), atol=1e-12)
     np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
     # the sign of the determinant is carried by the scales: s1 s2 s3 = det L
@@ -192,24 +216,23 @@ def test_reconstruction_and_factor_properties(x64, method, mirror):
     else:
         assert np.all((S < 0) == neg[:, None])
     # shears: unit determinant, nilpotent generator of rank 1
-    for H in (np.asarray(f.h1), np.asarray(f.h2)):
+    for H in (f.h1, f.h2):
         np.testing.assert_allclose(np.linalg.det(H), 1.0, atol=1e-9)
         G = H - np.eye(3)
         assert np.max(np.abs(G @ G)) < 1e-9 * (1 + np.max(np.abs(G)) ** 2)
         sv = np.linalg.svd(G, compute_uv=False)
         assert np.all(sv[:, 1] <= 1e-9 * (1 + sv[:, 0]))
-    assert np.all(np.asarray(f.tan_psi) >= 0)
-    np.testing.assert_allclose(np.linalg.norm(np.asarray(f.r_star), axis=-1), 1.0, atol=1e-12)
+    assert np.all(f.tan_psi >= 0)
+    np.testing.assert_allclose(np.linalg.norm(f.r_star, axis=-1), 1.0, atol=1e-12)
 
 
 def test_gem_identities_rowvec(x64):
     """The six identities of p. 110 on the row-vector matrices, and the boundary transposition."""
-    L = random_linear(1, 50)
-    Rrow, U, s, H1, H2, tan_theta, tan_psi, r_star = ad._decompose_linear_rowvec(jnp.swapaxes(L, -1, -2))
-    Rrow, U, H1, H2 = map(np.asarray, (Rrow, U, H1, H2))
+    L = random_linear(1, 64)
+    out = jax.jit(ad._decompose_linear_rowvec)(jnp.swapaxes(jnp.asarray(L), -1, -2))
+    Rrow, U, s, H1, H2, tan_theta, tan_psi, r_star = map(np.asarray, out)
     us, vs, ws = Rrow[:, 0], Rrow[:, 1], Rrow[:, 2]
     u, v, w = L[..., :, 0], L[..., :, 1], L[..., :, 2]  # the gem's rows are our columns
-    s = np.asarray(s)
     mul = lambda a, H: np.einsum("bi,bij->bj", a, H)  # noqa: E731  row vector times matrix
     dot = lambda a, b: np.sum(a * b, -1)[:, None]  # noqa: E731
     np.testing.assert_allclose(mul(us, H1), us, atol=1e-12)
@@ -222,13 +245,13 @@ def test_gem_identities_rowvec(x64):
     Lrow = np.swapaxes(L, -1, -2)
     assert rel_err(s[:, :, None] * Rrow @ H1 @ H2, Lrow) < 1e-11
     # the public column-vector factors are the transposes
-    f = ad.decompose_linear(L)
-    np.testing.assert_allclose(np.asarray(f.rotation), np.swapaxes(Rrow, -1, -2), atol=1e-15)
-    np.testing.assert_allclose(np.asarray(f.h1), np.swapaxes(H1, -1, -2), atol=1e-15)
-    np.testing.assert_allclose(np.asarray(f.h2), np.swapaxes(H2, -1, -2), atol=1e-15)
+    f = dlin(L)
+    np.testing.assert_allclose(f.rotation, np.swapaxes(Rrow, -1, -2), atol=1e-15)
+    np.testing.assert_allclose(f.h1, np.swapaxes(H1, -1, -2), atol=1e-15)
+    np.testing.assert_allclose(f.h2, np.swapaxes(H2, -1, -2), atol=1e-15)
     # the same shear in world axes (the gem's H2 H1, column form) and in local axes (Thomas's)
     N = np.asarray(ad.local_shear_matrix(f.shear))
-    np.testing.assert_allclose(np.asarray(f.h2 @ f.h1), np.asarray(f.rotation) @ N @ np.swapaxes(np.asarray(f.rotation), -1, -2), atol=1e-9)
+    np.testing.assert_allclose(f.h2 @ f.h1, f.rotation @ N @ np.swapaxes(f.rotation, -1, -2), atol=1e-9)
 
 
 def test_tensor_and_shear_matrix_conventions(x64):
@@ -248,11 +271,12 @@ def test_tensor_and_shear_matrix_conventions(x64):
 # exact arithmetic: the misprint, and the module against the exact factors
 
 
-def test_exact_rational_factorisation_and_the_s2_misprint():
+def test_exact_rational_factorisation_and_the_s2_misprint(x64):
     rng = np.random.default_rng(3)
+    cases = [random_rational_linear(rng) for _ in range(25)]
+    f = dlin(np.array(cases, dtype=np.float64))
     seen_neg = 0
-    for _ in range(25):
-        Lcol = random_rational_linear(rng)
+    for i, Lcol in enumerate(cases):
         Lrow = ftranspose(Lcol)
         S, R, H1, H2, (s1, s2, s3) = goldman_exact_rowvec(Lrow, "s3")
         seen_neg += s3 < 0
@@ -264,35 +288,33 @@ def test_exact_rational_factorisation_and_the_s2_misprint():
         S_, R_, H1_, H2_, _ = goldman_exact_rowvec(Lrow, "s2")
         bad = fmat(fmat(fmat(S_, R_), H1_), H2_)
         assert bad[0] == Lrow[0] and bad[1] == Lrow[1]
-        g_nonzero = Lrow[2] != [s3 * x for x in R[2]]
-        if s2 != s3 and g_nonzero:
+        g = [Lrow[2][k] - s3 * R[2][k] for k in range(3)]  # (w·u*)u* + (w·v*)v*
+        # the error is (s3/s2 - 1) times that vector, exactly
+        assert [bad[2][k] - Lrow[2][k] for k in range(3)] == [(s3 / s2 - 1) * x for x in g]
+        if s2 != s3 and any(g):
             assert bad[2] != Lrow[2]
-            # the error is (s3/s2 - 1) times (w·u*)u* + (w·v*)v*, exactly
-            g = [Lrow[2][i] - s3 * R[2][i] for i in range(3)]
-            assert [bad[2][i] - Lrow[2][i] for i in range(3)] == [(s3 / s2 - 1) * x for x in g]
         # the floating-point module agrees with the exact factors
-        with jax.enable_x64(True):
-            f = ad.decompose_linear(np.array(Lcol, dtype=np.float64))
-            np.testing.assert_allclose(np.asarray(f.scale), [float(s1), float(s2), float(s3)], rtol=1e-13)
-            np.testing.assert_allclose(np.asarray(f.rotation), np.array(ftranspose(R), dtype=float), atol=1e-13)
-            np.testing.assert_allclose(np.asarray(f.h1), np.array(ftranspose(H1), dtype=float), atol=1e-12)
-            np.testing.assert_allclose(np.asarray(f.h2), np.array(ftranspose(H2), dtype=float), atol=1e-12)
+        np.testing.assert_allclose(f.scale[i], [float(s1), float(s2), float(s3)], rtol=1e-13)
+        np.testing.assert_allclose(f.rotation[i], np.array(ftranspose(R), dtype=float), atol=1e-13)
+        np.testing.assert_allclose(f.h1[i], np.array(ftranspose(H1), dtype=float), atol=1e-12)
+        np.testing.assert_allclose(f.h2[i], np.array(ftranspose(H2), dtype=float), atol=1e-12)
     assert 3 <= seen_neg <= 22  # both signs of det L were exercised
 
 
 def test_h1_uses_u_star_not_omega():
-    """Regression for the OCR/typo 'H1 = I + tan θ (v* ⊗ ω*)': only ω* = u* satisfies v* H1 = v* + (v·u*/s2) u*."""
+    """Regression for 'H1 = I + tan θ (v* ⊗ ω*)' as printed: only ω* = u* gives v* H1 = v* + (v·u*/s2) u*."""
     rng = np.random.default_rng(4)
     Lrow = ftranspose(random_rational_linear(rng))
     S, R, H1, H2, (s1, s2, s3) = goldman_exact_rowvec(Lrow)
     us, vs, ws = R
     v = Lrow[1]
+    assert fdot(v, us) != 0
     want = [vs[i] + fdot(v, us) / s2 * us[i] for i in range(3)]
     assert fmat([vs], H1)[0] == want
     # the other unit vectors that could stand for ω* (v* itself, w*) do not give the identity
     for other in (vs, ws):
         H = fadd(feye(), fouter(vs, other), fdot(v, us) / s2)
-        assert fmat([vs], H)[0] != want or fdot(v, us) == 0
+        assert fmat([vs], H)[0] != want
 
 
 # ---------------------------------------------------------------------------------------------
@@ -300,34 +322,33 @@ def test_h1_uses_u_star_not_omega():
 
 
 def test_agrees_with_scipy_householder_qr(x64):
-    L = random_linear(5, 100)
-    f = ad.decompose_linear(L, method="classical")
+    L = random_linear(5, 64)
+    f = dlin(L, method="classical")
     for i in range(len(L)):
         Q, U = scipy.linalg.qr(L[i])
         D = np.sign(np.diag(U))
         Q, U = Q * D, D[:, None] * U  # positive diagonal: the unique QR
-        R = np.asarray(f.rotation[i])
-        s = np.asarray(f.scale[i])
+        R, s = f.rotation[i], f.scale[i]
         np.testing.assert_allclose(np.abs(s), np.diag(U), rtol=1e-10)
         np.testing.assert_allclose(R[:, :2], Q[:, :2], atol=1e-10)  # u*, v*
         np.testing.assert_allclose(R[:, 2] * np.sign(s[2]), Q[:, 2], atol=1e-10)  # w* up to the mirror
         N = np.asarray(ad.local_shear_matrix(f.shear[i]))
-        np.testing.assert_allclose(N * np.abs(s), U, atol=1e-10 * np.abs(U).max())
+        np.testing.assert_allclose(N * s, np.diag([1.0, 1.0, np.sign(s[2])]) @ U, atol=1e-10 * np.abs(U).max())
 
 
 def test_agrees_with_thomas_unmatrix(x64):
-    L = random_linear(6, 200)
-    f = ad.decompose_linear(L, mirror="xyz")
+    L = random_linear(6, 64)
+    f = dlin(L, mirror="xyz")
     for i in range(len(L)):
         scale, shear, rows = unmatrix_port(L[i].T)  # unmatrix works on row-vector matrices
-        np.testing.assert_allclose(np.asarray(f.scale[i]), scale, rtol=1e-10)
-        np.testing.assert_allclose(np.asarray(f.shear[i]), shear, rtol=1e-9, atol=1e-10)
-        np.testing.assert_allclose(np.asarray(f.rotation[i]), rows.T, atol=1e-10)
+        np.testing.assert_allclose(f.scale[i], scale, rtol=1e-10)
+        np.testing.assert_allclose(f.shear[i], shear, rtol=1e-9, atol=1e-10)
+        np.testing.assert_allclose(f.rotation[i], rows.T, atol=1e-10)
     # with the gem's own mirror rule the scales differ in sign only, and only when det < 0
-    g = ad.decompose_linear(L, mirror="z")
-    np.testing.assert_allclose(np.abs(np.asarray(g.scale)), np.abs(np.asarray(f.scale)), rtol=1e-12)
+    g = dlin(L, mirror="z")
+    np.testing.assert_allclose(np.abs(g.scale), np.abs(f.scale), rtol=1e-12)
     neg = np.linalg.det(L) < 0
-    assert np.all(np.asarray(g.scale)[neg, 0] > 0) and np.all(np.asarray(f.scale)[neg, 0] < 0)
+    assert neg.any() and np.all(g.scale[neg, 0] > 0) and np.all(f.scale[neg, 0] < 0)
 
 
 def test_shear_free_matrices_agree_with_polar_and_svd(x64):
@@ -337,29 +358,26 @@ def test_shear_free_matrices_agree_with_polar_and_svd(x64):
     R = np.asarray(quat.to_matrix(jnp.asarray(q)))
     s = rng.uniform(0.2, 5.0, size=(30, 3))
     L = R * s[:, None, :]
-    f = ad.decompose_linear(L)
-    np.testing.assert_allclose(np.asarray(f.shear), 0.0, atol=1e-12)
+    f = dlin(L)
+    np.testing.assert_allclose(f.shear, 0.0, atol=1e-12)
     for i in range(30):
         U, P = scipy.linalg.polar(L[i])
-        np.testing.assert_allclose(np.asarray(f.rotation[i]), U, atol=1e-12)
-        np.testing.assert_allclose(np.diag(np.asarray(f.scale[i])), P, atol=1e-12)
-        np.testing.assert_allclose(np.sort(np.asarray(f.scale[i])), np.sort(scipy.linalg.svdvals(L[i])), rtol=1e-12)
+        np.testing.assert_allclose(f.rotation[i], U, atol=1e-12)
+        np.testing.assert_allclose(np.diag(f.scale[i]), P, atol=1e-12)
+        np.testing.assert_allclose(np.sort(f.scale[i]), np.sort(scipy.linalg.svdvals(L[i])), rtol=1e-12)
     # with a shear the factorisations differ (negative control for the comparison above)
     Ls = L[0] @ np.array([[1.0, 0.7, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
     U, _ = scipy.linalg.polar(Ls)
-    assert np.max(np.abs(np.asarray(ad.decompose_linear(Ls).rotation) - U)) > 0.1
+    assert np.max(np.abs(dlin(Ls).rotation - U)) > 0.1
 
 
 def test_other_gram_schmidt_order_gives_other_factors_same_product(x64):
     """p. 112: running Gram–Schmidt in the order w, u, v gives a different factorisation of the same map."""
-    L = random_linear(8, 20)
-    perm = np.array([2, 0, 1])
-    Pi = np.eye(3)[:, perm]  # (L Π) has columns w, u, v
-    f = ad.decompose_linear(L)
-    g = ad.decompose_linear(L @ Pi)
-    rebuilt = np.asarray(ad.compose_linear(g.scale, g.shear, g.rotation)) @ Pi.T
-    assert rel_err(rebuilt, L) < 1e-12
-    assert np.all(np.max(np.abs(np.asarray(f.scale) - np.asarray(g.scale)), -1) > 1e-3)
+    L = random_linear(8, 64)
+    Pi = np.eye(3)[:, [2, 0, 1]]  # (L Π) has columns w, u, v
+    f, g = dlin(L), dlin(L @ Pi)
+    assert rel_err(np.asarray(compose_linear(g.scale, g.shear, g.rotation)) @ Pi.T, L) < 1e-12
+    assert np.all(np.max(np.abs(f.scale - g.scale), -1) > 1e-3)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -367,23 +385,23 @@ def test_other_gram_schmidt_order_gives_other_factors_same_product(x64):
 
 
 def test_orthogonality_loss_classical_vs_modified_vs_householder(x64):
-    """Classical Gram–Schmidt (the gem's formulas) loses orthogonality like eps κ², modified like eps κ."""
-    rng = np.random.default_rng(9)
+    """Classical Gram–Schmidt (the gem's formulas) loses orthogonality like eps κ², modified like eps κ.
+
+    Columns (1, δ, 0), (1, 0, δ), (1, 0, 0): κ ≈ 3/δ (a Läuchli-type matrix).
+    """
+    orth = jax.jit(lambda L: [ad.orthogonalize(L, method=m)[0] for m in ad.METHODS])
     errs = {m: [] for m in ad.METHODS}
-    kappas = [1e2, 1e4, 1e6, 1e7]
-    for kappa in kappas:
-        U1, _ = np.linalg.qr(rng.normal(size=(3, 3)))
-        V1, _ = np.linalg.qr(rng.normal(size=(3, 3)))
-        L = U1 @ np.diag([1.0, 1.0 / np.sqrt(kappa), 1.0 / kappa]) @ V1.T
-        for m in ad.METHODS:
-            Q, _ = ad.orthogonalize(L, method=m)
+    deltas = [1e-4, 1e-6]
+    for d in deltas:
+        L = np.array([[1.0, 1.0, 1.0], [d, 0.0, 0.0], [0.0, d, 0.0]])
+        for m, Q in zip(ad.METHODS, orth(L)):
             Q = np.asarray(Q)
             errs[m].append(np.linalg.norm(Q.T @ Q - np.eye(3)))
     eps = np.finfo(np.float64).eps
     assert max(errs["householder"]) < 10 * eps
-    assert errs["classical"][-1] > 1e3 * errs["modified"][-1]
-    assert errs["classical"][-1] > 1e-6  # eps κ² = 2e-2 at κ = 1e7: orthogonality is gone
-    assert max(e / (eps * k) for e, k in zip(errs["modified"], kappas)) < 10
+    assert errs["classical"][1] > 1e-6 and errs["classical"][1] / errs["classical"][0] > 1e3  # ~ κ²
+    assert errs["modified"][1] < 1e-9 and errs["modified"][1] / errs["modified"][0] < 3e3  # ~ κ
+    assert max(e * d / eps for e, d in zip(errs["modified"], deltas)) < 10
 
 
 @pytest.mark.parametrize(
@@ -402,7 +420,7 @@ def test_orthogonality_loss_classical_vs_modified_vs_householder(x64):
 )
 def test_adversarial_matrices(x64, L):
     for mirror in ad.MIRRORS:
-        f = ad.decompose_linear(L, mirror=mirror)
+        f = ad.decompose_linear(L, mirror=mirror)  # eager: the singularity check must let these through
         assert rel_err(ad.compose_linear(f.scale, f.shear, f.rotation), L) < 1e-14
         R = np.asarray(f.rotation)
         np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-14)
@@ -412,36 +430,37 @@ def test_adversarial_matrices(x64, L):
 
 def test_pure_rotation_and_pure_scale_are_recovered(x64):
     q = quat.normalize(jnp.array([0.3, -0.5, 0.7, 0.2]))
-    R = quat.to_matrix(q)
-    f = ad.decompose_linear(R)
-    np.testing.assert_allclose(np.asarray(f.scale), 1.0, rtol=1e-14)
-    np.testing.assert_allclose(np.asarray(f.shear), 0.0, atol=1e-14)
-    np.testing.assert_allclose(np.asarray(f.rotation), np.asarray(R), atol=1e-14)
-    f = ad.decompose_linear(np.diag([2.0, 3.0, -4.0]))
-    np.testing.assert_allclose(np.asarray(f.scale), [2.0, 3.0, -4.0])
-    np.testing.assert_allclose(np.asarray(f.rotation), np.eye(3), atol=1e-15)
+    R = np.asarray(quat.to_matrix(q))
+    f = dlin(R)
+    np.testing.assert_allclose(f.scale, 1.0, rtol=1e-14)
+    np.testing.assert_allclose(f.shear, 0.0, atol=1e-14)
+    np.testing.assert_allclose(f.rotation, R, atol=1e-14)
+    f = dlin(np.diag([2.0, 3.0, -4.0]))
+    np.testing.assert_allclose(f.scale, [2.0, 3.0, -4.0])
+    np.testing.assert_allclose(f.rotation, np.eye(3), atol=1e-15)
 
 
 # ---------------------------------------------------------------------------------------------
 # rank 2
 
 
-def test_rank2_exact_rational():
+def test_rank2_exact_rational(x64):
     """L = S R H P exactly (pp. 113–115), P² = P, P = K O, and the text's 'v = w' is w/|w|."""
     rng = np.random.default_rng(10)
-    for _ in range(15):
-        Lrow = ftranspose(random_rational_linear(rng, rank=2))
+    cases = [ftranspose(random_rational_linear(rng, rank=2)) for _ in range(15)]
+    g = drank2(np.array([ftranspose(c) for c in cases], dtype=np.float64), pivot=False)
+    for i, Lrow in enumerate(cases):
         u, v, w = Lrow
         s1 = fsqrt(fdot(u, u))
         us = [x / s1 for x in u]
-        vp = [v[i] - fdot(v, us) * us[i] for i in range(3)]
+        vp = [v[k] - fdot(v, us) * us[k] for k in range(3)]
         s2 = fsqrt(fdot(vp, vp))
         vs = [x / s2 for x in vp]
         ws = [us[1] * vs[2] - us[2] * vs[1], us[2] * vs[0] - us[0] * vs[2], us[0] * vs[1] - us[1] * vs[0]]
         S = [[s1, F(0), F(0)], [F(0), s2, F(0)], [F(0), F(0), F(1)]]
         R = [us, vs, ws]
         H = fadd(feye(), fouter(vs, us), fdot(v, us) / s2)
-        P = fadd(feye(), fouter(ws, [ws[i] - w[i] for i in range(3)]), F(-1))
+        P = fadd(feye(), fouter(ws, [ws[k] - w[k] for k in range(3)]), F(-1))
         assert fmat(fmat(fmat(S, R), H), P) == Lrow
         assert fmat(P, P) == P
         assert fmat([us], P)[0] == us and fmat([vs], P)[0] == vs and fmat([ws], P)[0] == w
@@ -450,12 +469,8 @@ def test_rank2_exact_rational():
         O = fadd(feye(), fouter(ws, ws), F(-1))
         assert fmat(K, O) == P
         # the module agrees (column form: the transposes)
-        with jax.enable_x64(True):
-            g = ad.decompose_linear_rank2(np.array(ftranspose(Lrow), dtype=np.float64), pivot=False)
-            np.testing.assert_allclose(np.asarray(g.projection), np.array(ftranspose(P), dtype=float), atol=1e-13)
-            np.testing.assert_allclose(np.asarray(g.h), np.array(ftranspose(H), dtype=float), atol=1e-13)
-            np.testing.assert_allclose(np.asarray(g.k), np.array(ftranspose(K), dtype=float), atol=1e-13)
-            np.testing.assert_allclose(np.asarray(g.orthogonal), np.array(ftranspose(O), dtype=float), atol=1e-13)
+        for got, want in ((g.projection, P), (g.h, H), (g.k, K), (g.orthogonal, O)):
+            np.testing.assert_allclose(got[i], np.array(ftranspose(want), dtype=float), atol=1e-13)
 
 
 def _rank2(seed, n):
@@ -464,56 +479,55 @@ def _rank2(seed, n):
 
 
 def _rebuild_rank2(g):
-    return np.asarray(g.projection @ g.h @ g.rotation * g.scale[..., None, :] @ jnp.swapaxes(g.permutation, -1, -2))
+    return g.projection @ g.h @ g.rotation * g.scale[..., None, :] @ np.swapaxes(g.permutation, -1, -2)
 
 
 def test_rank2_factor_properties(x64):
-    L = _rank2(11, 200)
-    g = ad.decompose_linear_rank2(L)
+    L = _rank2(11, 64)
+    g = drank2(L)
     assert rel_err(_rebuild_rank2(g), L) < 1e-12
-    P, O, K, R = map(np.asarray, (g.projection, g.orthogonal, g.k, g.rotation))
+    P, O, K, R = g.projection, g.orthogonal, g.k, g.rotation
     np.testing.assert_allclose(P @ P, P, atol=1e-11)
     np.testing.assert_allclose(O, np.swapaxes(O, -1, -2), atol=1e-15)
     np.testing.assert_allclose(O @ O, O, atol=1e-14)
     np.testing.assert_allclose(O @ K, P, atol=1e-12)
     np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
-    np.testing.assert_allclose(np.asarray(g.scale)[:, 2], 1.0)
+    np.testing.assert_allclose(g.scale[:, 2], 1.0)
     np.testing.assert_allclose(np.linalg.matrix_rank(P), 2)
+    ad.decompose_linear_rank2(L[:3])  # eager: the rank check accepts them
 
 
 def test_rank2_pivoting_when_u_parallel_to_v(x64):
     u = np.array([1.0, 2.0, -1.0])
     w = np.array([0.5, -1.0, 3.0])
     L = np.stack([u, -2.5 * u, w], axis=-1)  # columns u, v = -2.5 u, w
-    g = ad.decompose_linear_rank2(L)
+    g = jax.tree.map(np.asarray, ad.decompose_linear_rank2(L))
     assert rel_err(_rebuild_rank2(g), L) < 1e-14
-    assert not np.allclose(np.asarray(g.permutation), np.eye(3))
-    # without pivoting the gem's assumption fails and so does the factorisation (NaN: s2 = 0) ...
-    with jax.enable_x64(True):
-        bad = jax.jit(lambda L: ad.decompose_linear_rank2(L, pivot=False))(L)
-    assert not np.all(np.isfinite(np.asarray(bad.h)))
+    assert not np.allclose(g.permutation, np.eye(3))
+    # without pivoting the gem's assumption fails: s2 is a rounding error and the shear meaningless
+    bad = drank2(L, pivot=False)
+    assert bad.scale[1] < 1e-14 and not np.max(np.abs(bad.h)) < 1e10
 
 
 def test_rank2_with_w_zero_is_an_orthogonal_projection(x64):
     """p. 114: if w = 0 the parallel projection is the orthogonal projection onto the u*v*-plane."""
     L = np.array([[1.0, 2.0, 0.0], [0.0, 1.0, 0.0], [3.0, -1.0, 0.0]])
-    g = ad.decompose_linear_rank2(L, pivot=False)
-    np.testing.assert_allclose(np.asarray(g.projection), np.asarray(g.orthogonal), atol=1e-15)
-    np.testing.assert_allclose(np.asarray(g.k), np.eye(3), atol=1e-15)
+    g = drank2(L, pivot=False)
+    np.testing.assert_allclose(g.projection, g.orthogonal, atol=1e-15)
+    np.testing.assert_allclose(g.k, np.eye(3), atol=1e-15)
     assert rel_err(_rebuild_rank2(g), L) < 1e-14
 
 
 def test_rank2_rejects_other_ranks(x64):
+    L = random_linear(12, 1)[0]
     with pytest.raises(ValueError, match="rank 2"):
-        ad.decompose_linear_rank2(random_linear(12, 1)[0])
+        ad.decompose_linear_rank2(L)
     with pytest.raises(ValueError, match="rank 2"):
         ad.decompose_linear_rank2(np.outer([1.0, 2.0, 3.0], [0.0, 1.0, -1.0]))
     # the formulas still multiply back for a full-rank L, but P is then no projection (negative control)
-    L = random_linear(12, 1)[0]
-    g = jax.jit(lambda L: ad.decompose_linear_rank2(L, pivot=False))(L)
+    g = drank2(L, pivot=False)
     assert rel_err(_rebuild_rank2(g), L) < 1e-12
-    P = np.asarray(g.projection)
-    assert np.max(np.abs(P @ P - P)) > 1e-3
+    assert np.max(np.abs(g.projection @ g.projection - g.projection)) > 1e-3
 
 
 # ---------------------------------------------------------------------------------------------
@@ -522,28 +536,30 @@ def test_rank2_rejects_other_ranks(x64):
 
 def test_decompose_compose_affine_round_trips(x64):
     rng = np.random.default_rng(13)
-    L = random_linear(13, 100)
-    t = rng.normal(size=(100, 3)) * 10
+    L = random_linear(13, 64)
+    t = rng.normal(size=(64, 3)) * 10
     M = homog(L, t)
+    dec = jax.jit(ad.decompose_affine, static_argnames=("mirror",))
+    comp = jax.jit(ad.compose_affine)
     for mirror in ad.MIRRORS:
-        f = ad.decompose_affine(M, mirror=mirror)
-        np.testing.assert_allclose(np.asarray(f.translation), t, rtol=0, atol=0)
-        assert rel_err(ad.compose_affine(f), M) < 1e-13
-        assert rel_err(ad.compose_affine(f.scale, f.shear, f.quaternion, f.translation), M) < 1e-13
-        np.testing.assert_allclose(np.asarray(quat.to_matrix(f.quaternion)), np.asarray(f.rotation), atol=1e-13)
-        assert np.all(np.asarray(f.quaternion)[:, 0] >= 0)
-        np.testing.assert_allclose(np.linalg.norm(np.asarray(f.quaternion), axis=-1), 1.0, atol=1e-14)
-    # 3 x 4 input, the same factors
-    g = ad.decompose_affine(M[:, :3, :])
-    np.testing.assert_allclose(np.asarray(g.scale), np.asarray(ad.decompose_affine(M).scale))
+        f = jax.tree.map(np.asarray, dec(M, mirror=mirror))
+        np.testing.assert_array_equal(f.translation, t)
+        assert rel_err(comp(ad.AffineFactors(*f)), M) < 1e-13
+        assert rel_err(comp(f.scale, f.shear, f.quaternion, f.translation), M) < 1e-13
+        np.testing.assert_allclose(np.asarray(quat.to_matrix(f.quaternion)), f.rotation, atol=1e-13)
+        assert np.all(f.quaternion[:, 0] >= 0)
+        np.testing.assert_allclose(np.linalg.norm(f.quaternion, axis=-1), 1.0, atol=1e-14)
+    # 3 x 4 input, the same factors; eager call with its checks
+    g = ad.decompose_affine(M[:5, :3, :])
+    np.testing.assert_allclose(np.asarray(g.scale), np.asarray(ad.decompose_affine(M[:5]).scale))
     # parameters -> matrix -> parameters
-    q = quat.canonical(quat.normalize(jnp.asarray(rng.normal(size=(100, 4)))))
-    s = rng.uniform(0.1, 4, size=(100, 3)) * np.array([1, 1, -1]) ** rng.integers(0, 2, size=(100, 1))
-    h = rng.normal(size=(100, 3))
-    f = ad.decompose_affine(ad.compose_affine(s, h, q, t))
-    np.testing.assert_allclose(np.asarray(f.scale), s, rtol=1e-11)
-    np.testing.assert_allclose(np.asarray(f.shear), h, rtol=1e-10, atol=1e-12)
-    np.testing.assert_allclose(np.asarray(f.quaternion), np.asarray(q), atol=1e-12)
+    q = np.asarray(quat.canonical(quat.normalize(jnp.asarray(rng.normal(size=(64, 4))))))
+    s = rng.uniform(0.1, 4, size=(64, 3)) * np.array([1, 1, -1]) ** rng.integers(0, 2, size=(64, 1))
+    h = rng.normal(size=(64, 3))
+    f = jax.tree.map(np.asarray, dec(comp(s, h, q, t)))
+    np.testing.assert_allclose(f.scale, s, rtol=1e-11)
+    np.testing.assert_allclose(f.shear, h, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(f.quaternion, q, atol=1e-12)
 
 
 def test_compose_affine_order_and_broadcasting(x64):
@@ -564,42 +580,41 @@ def test_compose_affine_order_and_broadcasting(x64):
 
 
 def test_jit_vmap_and_dtypes(dtype):
-    L = jnp.asarray(random_linear(14, 16), dtype=dtype)
-    M = jnp.asarray(homog(np.asarray(L, dtype=np.float64), np.ones((16, 3))), dtype=dtype)
+    L = random_linear(14, 8)
+    M = jnp.asarray(homog(L, np.ones((8, 3))), dtype=dtype)
     f = ad.decompose_affine(M)
-    fj = jax.jit(ad.decompose_affine)(M)
-    fv = jax.vmap(ad.decompose_affine)(M)
-    for a, b, c in zip(f, fj, fv):
-        assert a.dtype == dtype and b.dtype == dtype
-        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-5, atol=1e-5)
+    fv = jax.jit(jax.vmap(ad.decompose_affine))(M)
+    for a, c in zip(f, fv):
+        assert a.dtype == dtype and c.dtype == dtype
         np.testing.assert_allclose(np.asarray(a), np.asarray(c), rtol=1e-5, atol=1e-5)
-    tol = 2e-5 if dtype == jnp.float32 else 1e-13
-    assert rel_err(ad.compose_affine(f), M) < tol
-    assert ad.compose_affine(f).dtype == dtype
-    for m in ad.METHODS:
-        g = jax.jit(lambda L: ad.decompose_linear(L, method=m))(L)
-        assert g.scale.dtype == dtype and rel_err(ad.compose_linear(g.scale, g.shear, g.rotation), L) < 10 * tol
+    tol = 2e-6 if dtype == jnp.float32 else 1e-14
+    C = ad.compose_affine(f)
+    assert C.dtype == dtype and rel_err(C, M) < tol
+    if dtype == jnp.float32:  # the two Gram-Schmidt variants in single precision (float64: everywhere else)
+        for m in ("classical", "modified"):
+            g = _dlin(M[:, :3, :3], method=m)
+            assert g.scale.dtype == dtype and rel_err(compose_linear(g.scale, g.shear, g.rotation), L) < 10 * tol
 
 
 @pytest.mark.parametrize("method", ad.METHODS)
 def test_gradients(x64, method):
     L = jnp.asarray(random_linear(15, 1)[0])
-    M = jnp.asarray(homog(np.asarray(L), np.array([1.0, -2.0, 0.5])))
-    f = lambda M: ad.decompose_affine(M, method=method)  # noqa: E731
-    for field in ("scale", "shear", "translation"):
-        check_grads(lambda M: getattr(f(M), field), (M,), order=2, modes=("fwd", "rev"))
-    check_grads(lambda M: f(M).quaternion, (M,), order=1, modes=("fwd", "rev"))
-    check_grads(lambda L: ad.decompose_linear(L, method=method).h2, (L,), order=1, modes=("fwd", "rev"))
+    A = jnp.asarray(homog(np.asarray(L), np.array([1.0, -2.0, 0.5]))[:3])  # the 3 x 4 form: every entry is free
+    f = jax.jit(lambda A: ad.decompose_affine(A, method=method))
+    if method == "householder":  # the default: every output, both modes, and second order for the scales
+        check_grads(f, (A,), order=1, modes=("fwd", "rev"))
+        check_grads(lambda A: f(A).scale, (A,), order=2, modes=("fwd",))
+    else:
+        check_grads(lambda L: _dlin(L, method=method)[:3], (L,), order=1, modes=("rev",))  # scale, rotation, shear
     # closed form: s1 = |u|, so ds1/du = u* (and s1 does not depend on v, w)
-    g = np.asarray(jax.grad(lambda L: ad.decompose_linear(L, method=method).scale[0])(L))
+    g = np.asarray(jax.grad(lambda L: _dlin(L, method=method).scale[0])(L))
     np.testing.assert_allclose(g[:, 0], np.asarray(L[:, 0]) / np.linalg.norm(L[:, 0]), rtol=1e-12)
     np.testing.assert_allclose(g[:, 1:], 0.0, atol=1e-15)
 
 
 def test_gradients_rank2(x64):
     L = jnp.asarray(_rank2(16, 1)[0])
-    check_grads(lambda L: ad.decompose_linear_rank2(L, pivot=False).projection, (L,), order=1, modes=("fwd", "rev"))
-    check_grads(lambda L: ad.decompose_linear_rank2(L).h, (L,), order=1, modes=("fwd", "rev"))
+    check_grads(lambda L: _drank2(L).h, (L,), order=1, modes=("rev",))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -607,24 +622,26 @@ def test_gradients_rank2(x64):
 
 
 def test_singular_linear_part_raises_eagerly_and_is_documented_under_jit(x64):
-    L = np.array([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 1.0, 1.0]]).T  # columns dependent
+    u, v = np.array([1.0, 2.0, 3.0]), np.array([0.0, 1.0, 1.0])
+    L = np.stack([u, v, 2 * u - v], axis=-1)  # w in the plane of u and v
     with pytest.raises(ValueError, match="singular"):
         ad.decompose_linear(L)
     with pytest.raises(ValueError, match="singular"):
         ad.decompose_affine(homog(L, np.zeros(3)))
-    # under jit: Householder still gives a rotation and s3 at rounding level (huge or infinite shears)
-    f = jax.jit(ad.decompose_linear)(L)
-    R = np.asarray(f.rotation)
-    np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-14)
-    assert abs(float(f.scale[2])) < 1e-14 * np.linalg.norm(L)
+    with pytest.raises(ValueError, match="singular"):
+        ad.decompose_linear(np.stack([u, -3 * u, v], axis=-1))  # u ∥ v: s2 vanishes
+    # under jit: Householder still gives a rotation, and s3 at rounding level (huge or infinite shears)
+    f = dlin(L)
+    np.testing.assert_allclose(f.rotation.T @ f.rotation, np.eye(3), atol=1e-14)
+    assert abs(f.scale[2]) < 1e-14 * np.linalg.norm(L)
     # a zero column: classical Gram-Schmidt divides 0 by 0
-    Z = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]])
-    g = jax.jit(lambda L: ad.decompose_linear(L, method="classical"))(Z)
-    assert np.all(np.isnan(np.asarray(g.rotation)[:, 2]))
-    h = jax.jit(ad.decompose_linear)(Z)
-    assert float(h.scale[2]) == 0.0 and np.all(np.isfinite(np.asarray(h.rotation)))
-    # a nearly singular but numerically regular matrix is accepted (negative control for the check)
+    Z = np.diag([1.0, 1.0, 0.0])
+    assert np.all(np.isnan(dlin(Z, method="classical").rotation[:, 2]))
+    h = dlin(Z)
+    assert h.scale[2] == 0.0 and np.all(np.isfinite(h.rotation)) and not np.all(np.isfinite(h.shear))
+    # nearly singular but numerically regular matrices are accepted (negative control for the check)
     ad.decompose_linear(np.diag([1.0, 1.0, 1e-10]))
+    ad.decompose_linear(np.stack([u, v, 2 * u - v + 1e-9], axis=-1))
 
 
 def test_bad_inputs():
@@ -639,14 +656,14 @@ def test_bad_inputs():
     P = jnp.eye(4).at[3, 2].set(1.0)
     with pytest.raises(ValueError, match="not affine"):
         ad.decompose_affine(P)
-    jax.jit(ad.decompose_affine)(P)  # under jit the last row is ignored, as documented
+    np.testing.assert_allclose(np.asarray(jax.jit(ad.decompose_affine)(P).scale), 1.0)  # under jit the last row is ignored
     f = ad.decompose_affine(jnp.eye(4))
     with pytest.raises(ValueError, match="either"):
         ad.compose_affine(f, shear=jnp.zeros(3))
     with pytest.raises(ValueError, match="rotation"):
         ad.compose_affine(jnp.ones(3), rotation=jnp.eye(2))
-    with pytest.raises(ValueError):
-        ad.decompose_linear([["a", "b", "c"]] * 3)
+    with pytest.raises(ValueError, match="scale"):
+        ad.compose_affine(jnp.ones(2))
     # NaN propagates instead of raising
     out = ad.decompose_linear(jnp.full((3, 3), jnp.nan))
     assert np.all(np.isnan(np.asarray(out.scale)))

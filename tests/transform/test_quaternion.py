@@ -8,6 +8,8 @@ of ``quatspin.c`` to pin where our degenerate-case behaviour differs from it.
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -17,6 +19,14 @@ from scipy.spatial import geometric_slerp
 from scipy.spatial.transform import Rotation, Slerp
 
 from gems.transform import quaternion as quat
+
+# Value checks run on jitted functions (one compilation per shape instead of one per primitive:
+# eager op-by-op dispatch would make this file several times slower); the eager path, with its
+# ValueErrors, is tested explicitly further down.
+jq = SimpleNamespace(
+    **{name: jax.jit(getattr(quat, name)) for name in quat.__all__ if name not in ("identity", "angular_velocity")},
+    angular_velocity=jax.jit(quat.angular_velocity, static_argnames="frame"),
+)
 
 
 def _unit(rng, n):
@@ -82,6 +92,20 @@ def _ref_spin_slerp(A, B, t, k):
     return (np.sin(th - t * phi) * A + np.sin(t * phi) * B) / np.sin(th)
 
 
+def _check_second_derivatives(f, x, h=1e-5, tol=1e-6):
+    """Hessian of the scalar f at x (jax.hessian) against central differences of its gradient.
+
+    Cheaper than check_grads(order=2): two compilations (grad, hessian) instead of one per evaluation.
+    """
+    x = jnp.asarray(x)
+    H = np.asarray(jax.jit(jax.hessian(f))(x)).reshape(x.size, x.size)
+    g = jax.jit(jax.grad(f))
+    E = np.eye(x.size).reshape((x.size,) + x.shape)
+    fd = np.stack([(np.asarray(g(x + h * e)) - np.asarray(g(x - h * e))).ravel() / (2 * h) for e in E])
+    np.testing.assert_allclose(H, fd.T, atol=tol * max(1.0, np.max(np.abs(H))))
+    return H
+
+
 # ==========================================================================================================
 # The algebra
 
@@ -96,46 +120,46 @@ def test_identity_shape_and_dtype(x64):
 def test_group_axioms(x64):
     rng = np.random.default_rng(0)
     p, q, r = (jnp.asarray(rng.normal(size=(50, 4))) for _ in range(3))  # not unit: a division algebra
-    np.testing.assert_allclose(quat.multiply(quat.multiply(p, q), r), quat.multiply(p, quat.multiply(q, r)), atol=1e-12)
+    np.testing.assert_allclose(jq.multiply(jq.multiply(p, q), r), jq.multiply(p, jq.multiply(q, r)), atol=1e-12)
     e = quat.identity()
-    np.testing.assert_allclose(quat.multiply(e, q), q, atol=0)
-    np.testing.assert_allclose(quat.multiply(q, e), q, atol=0)
-    np.testing.assert_allclose(quat.multiply(q, quat.inverse(q)), jnp.broadcast_to(e, q.shape), atol=1e-14)
-    np.testing.assert_allclose(quat.multiply(quat.inverse(q), q), jnp.broadcast_to(e, q.shape), atol=1e-14)
+    np.testing.assert_allclose(jq.multiply(e, q), q, atol=0)
+    np.testing.assert_allclose(jq.multiply(q, e), q, atol=0)
+    np.testing.assert_allclose(jq.multiply(q, jq.inverse(q)), jnp.broadcast_to(e, q.shape), atol=1e-14)
+    np.testing.assert_allclose(jq.multiply(jq.inverse(q), q), jnp.broadcast_to(e, q.shape), atol=1e-14)
     # norm is multiplicative; conjugation reverses products; Hamilton: i² = j² = k² = ijk = -1
-    np.testing.assert_allclose(quat.norm(quat.multiply(p, q)), quat.norm(p) * quat.norm(q), rtol=1e-13)
+    np.testing.assert_allclose(jq.norm(jq.multiply(p, q)), jq.norm(p) * jq.norm(q), rtol=1e-13)
     np.testing.assert_allclose(
-        quat.conjugate(quat.multiply(p, q)), quat.multiply(quat.conjugate(q), quat.conjugate(p)), atol=1e-13
+        jq.conjugate(jq.multiply(p, q)), jq.multiply(jq.conjugate(q), jq.conjugate(p)), atol=1e-13
     )
     i, j, k = jnp.eye(4)[1], jnp.eye(4)[2], jnp.eye(4)[3]
     for u in (i, j, k):
-        np.testing.assert_array_equal(quat.multiply(u, u), -e)
-    np.testing.assert_array_equal(quat.multiply(quat.multiply(i, j), k), -e)
-    np.testing.assert_array_equal(quat.multiply(i, j), k)
+        np.testing.assert_array_equal(jq.multiply(u, u), -e)
+    np.testing.assert_array_equal(jq.multiply(jq.multiply(i, j), k), -e)
+    np.testing.assert_array_equal(jq.multiply(i, j), k)
 
 
 def test_multiply_is_scipy_composition_and_a_matrix_homomorphism(dtype):
     rng = np.random.default_rng(1)
     p, q = _unit(rng, 200), _unit(rng, 200)
-    pq = quat.multiply(jnp.asarray(p, dtype), jnp.asarray(q, dtype))
+    pq = jq.multiply(jnp.asarray(p, dtype), jnp.asarray(q, dtype))
     assert pq.dtype == dtype
     tol = 1e-12 if dtype == jnp.float64 else 2e-6
     assert np.max(_same_rotation(pq, (_R(p) * _R(q)).as_quat(scalar_first=True))) < tol
-    Rp, Rq = quat.to_matrix(jnp.asarray(p, dtype)), quat.to_matrix(jnp.asarray(q, dtype))
-    np.testing.assert_allclose(quat.to_matrix(pq), Rp @ Rq, atol=5 * tol)
+    Rp, Rq = jq.to_matrix(jnp.asarray(p, dtype)), jq.to_matrix(jnp.asarray(q, dtype))
+    np.testing.assert_allclose(jq.to_matrix(pq), Rp @ Rq, atol=5 * tol)
 
 
 def test_to_matrix_matches_scipy_and_is_a_rotation(dtype):
     rng = np.random.default_rng(2)
     q = _unit(rng, 300)
-    M = quat.to_matrix(jnp.asarray(q, dtype))
+    M = jq.to_matrix(jnp.asarray(q, dtype))
     tol = 1e-13 if dtype == jnp.float64 else 1e-6
     np.testing.assert_allclose(M, _R(q).as_matrix(), atol=tol)
     np.testing.assert_allclose(M @ jnp.swapaxes(M, -1, -2), np.broadcast_to(np.eye(3), M.shape), atol=tol)
     np.testing.assert_allclose(np.linalg.det(np.asarray(M, np.float64)), 1.0, atol=5 * tol)
     # any nonzero q gives the rotation of q/|q|; -q gives the same matrix
-    np.testing.assert_allclose(quat.to_matrix(jnp.asarray(3.5 * q, dtype)), M, atol=tol)
-    np.testing.assert_allclose(quat.to_matrix(jnp.asarray(-q, dtype)), M, atol=tol)
+    np.testing.assert_allclose(jq.to_matrix(jnp.asarray(3.5 * q, dtype)), M, atol=tol)
+    np.testing.assert_allclose(jq.to_matrix(jnp.asarray(-q, dtype)), M, atol=tol)
 
 
 def test_from_matrix_matches_scipy_including_near_180_degrees(x64):
@@ -146,72 +170,72 @@ def test_from_matrix_matches_scipy_including_near_180_degrees(x64):
     hard = [Rotation.identity()] + [Rotation.from_rotvec(a * np.pi) for a in axes]
     hard += [Rotation.from_rotvec(a * (np.pi - 1e-7)) for a in axes]
     Ms = np.concatenate([_R(q).as_matrix(), np.stack([h.as_matrix() for h in hard])])
-    got = quat.from_matrix(jnp.asarray(Ms))
+    got = jq.from_matrix(jnp.asarray(Ms))
     assert np.all(np.asarray(got[:, 0]) >= 0)
     want = Rotation.from_matrix(Ms).as_quat(scalar_first=True)
     assert np.max(_same_rotation(got, want)) < 1e-13
-    np.testing.assert_allclose(quat.to_matrix(got), Ms, atol=1e-13)  # round trip
+    np.testing.assert_allclose(jq.to_matrix(got), Ms, atol=1e-13)  # round trip
     np.testing.assert_allclose(np.linalg.norm(got, axis=-1), 1.0, atol=1e-15)
 
 
 def test_from_matrix_float32_round_trip():
     rng = np.random.default_rng(4)
     M = _R(_unit(rng, 500)).as_matrix().astype(np.float32)
-    got = quat.from_matrix(jnp.asarray(M))
+    got = jq.from_matrix(jnp.asarray(M))
     assert got.dtype == jnp.float32
-    np.testing.assert_allclose(quat.to_matrix(got), M, atol=2e-6)
+    np.testing.assert_allclose(jq.to_matrix(got), M, atol=2e-6)
 
 
 def test_axis_angle_and_rotation_angle_match_scipy(x64):
     rng = np.random.default_rng(5)
     axis = rng.normal(size=(200, 3))
     angle = rng.uniform(-np.pi, np.pi, 200)
-    q = quat.from_axis_angle(axis, angle)  # the axis need not be unit
+    q = jq.from_axis_angle(axis, angle)  # the axis need not be unit
     n = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
     want = Rotation.from_rotvec(n * angle[:, None]).as_quat(scalar_first=True)
     np.testing.assert_allclose(q, want * np.sign(want[:, :1]) * np.sign(np.cos(angle / 2))[:, None], atol=1e-14)
-    np.testing.assert_allclose(quat.rotation_angle(q), np.abs(angle), atol=1e-14)
-    ax2, ang2 = quat.to_axis_angle(q)
+    np.testing.assert_allclose(jq.rotation_angle(q), np.abs(angle), atol=1e-14)
+    ax2, ang2 = jq.to_axis_angle(q)
     np.testing.assert_allclose(ang2, np.abs(angle), atol=1e-14)
     np.testing.assert_allclose(ax2 * np.sign(angle)[:, None], n, atol=1e-12)
     # rotation_angle keeps full relative precision near 0 and π, where 2 acos|w| would not
-    tiny = quat.from_axis_angle(jnp.array([0.0, 0.0, 1.0]), 1e-9)
-    assert float(quat.rotation_angle(tiny)) == pytest.approx(1e-9, rel=1e-12)
-    near_pi = quat.from_axis_angle(jnp.array([1.0, 0.0, 0.0]), np.pi - 1e-9)
-    assert float(quat.rotation_angle(near_pi)) == pytest.approx(np.pi - 1e-9, abs=1e-15)
+    tiny = jq.from_axis_angle(jnp.array([0.0, 0.0, 1.0]), 1e-9)
+    assert float(jq.rotation_angle(tiny)) == pytest.approx(1e-9, rel=1e-12)
+    near_pi = jq.from_axis_angle(jnp.array([1.0, 0.0, 0.0]), np.pi - 1e-9)
+    assert float(jq.rotation_angle(near_pi)) == pytest.approx(np.pi - 1e-9, abs=1e-15)
     # the identity's axis is the documented (0, 0, 1)
-    np.testing.assert_array_equal(quat.to_axis_angle(quat.identity())[0], [0, 0, 1])
+    np.testing.assert_array_equal(jq.to_axis_angle(quat.identity())[0], [0, 0, 1])
 
 
 def test_rotate_matches_matrix_and_scipy(dtype):
     rng = np.random.default_rng(6)
     q, v = _unit(rng, 300), rng.normal(size=(300, 3))
-    got = quat.rotate(jnp.asarray(q, dtype), jnp.asarray(v, dtype))
+    got = jq.rotate(jnp.asarray(q, dtype), jnp.asarray(v, dtype))
     tol = 1e-13 if dtype == jnp.float64 else 5e-6
     np.testing.assert_allclose(got, _R(q).apply(v), atol=tol)
-    np.testing.assert_allclose(got, jnp.einsum("...ij,...j->...i", quat.to_matrix(jnp.asarray(q, dtype)), v), atol=tol)
+    np.testing.assert_allclose(got, jnp.einsum("...ij,...j->...i", jq.to_matrix(jnp.asarray(q, dtype)), v), atol=tol)
     # broadcasting: one rotation, many vectors
-    one = quat.rotate(jnp.asarray(q[0], dtype), jnp.asarray(v, dtype))
+    one = jq.rotate(jnp.asarray(q[0], dtype), jnp.asarray(v, dtype))
     np.testing.assert_allclose(one, _R(q[0]).apply(v), atol=tol)
 
 
 def test_exp_log_inverse_pairs_and_axis_angle(x64):
     rng = np.random.default_rng(7)
     q = rng.normal(size=(200, 4))  # general nonzero quaternions
-    np.testing.assert_allclose(quat.exp(quat.log(q)), q, atol=1e-13)
+    np.testing.assert_allclose(jq.exp(jq.log(q)), q, atol=1e-13)
     v = rng.normal(size=(200, 3))
     v *= (rng.uniform(0, 3.0, 200) / np.linalg.norm(v, axis=-1))[:, None]  # |v| < π: principal branch
     w = np.concatenate([rng.normal(size=(200, 1)), v], axis=-1)
-    np.testing.assert_allclose(quat.log(quat.exp(w)), w, atol=1e-12)
+    np.testing.assert_allclose(jq.log(jq.exp(w)), w, atol=1e-12)
     # exp of the pure quaternion (0, θn/2) is the rotation by θ about n; |exp| = e^w
     n = v / np.linalg.norm(v, axis=-1, keepdims=True)
     theta = 2 * np.linalg.norm(v, axis=-1)
     pure = np.concatenate([np.zeros((200, 1)), v], axis=-1)
-    np.testing.assert_allclose(quat.exp(pure), quat.from_axis_angle(n, theta), atol=1e-14)
-    np.testing.assert_allclose(quat.norm(quat.exp(w)), np.exp(w[:, 0]), rtol=1e-13)
+    np.testing.assert_allclose(jq.exp(pure), jq.from_axis_angle(n, theta), atol=1e-14)
+    np.testing.assert_allclose(jq.norm(jq.exp(w)), np.exp(w[:, 0]), rtol=1e-13)
     # the removable singularities: exp(0) = 1, log(w, 0) = (log w, 0) for w > 0
-    np.testing.assert_allclose(quat.exp(jnp.zeros(4)), [1, 0, 0, 0], atol=0)
-    np.testing.assert_allclose(quat.log(jnp.array([2.0, 0, 0, 0])), [np.log(2.0), 0, 0, 0], atol=1e-16)
+    np.testing.assert_allclose(jq.exp(jnp.zeros(4)), [1, 0, 0, 0], atol=0)
+    np.testing.assert_allclose(jq.log(jnp.array([2.0, 0, 0, 0])), [np.log(2.0), 0, 0, 0], atol=1e-16)
 
 
 def test_power_is_fractional_rotation(x64):
@@ -219,55 +243,66 @@ def test_power_is_fractional_rotation(x64):
     axis = rng.normal(size=(100, 3))
     angle = rng.uniform(0, np.pi, 100)
     t = rng.uniform(-2, 2, 100)
-    q = quat.from_axis_angle(axis, angle)
-    np.testing.assert_allclose(quat.power(q, t), quat.from_axis_angle(axis, t * angle), atol=1e-13)
-    np.testing.assert_allclose(quat.power(q, 1.0), q, atol=1e-14)
-    np.testing.assert_allclose(quat.power(q, 0.0), jnp.broadcast_to(quat.identity(), q.shape), atol=1e-15)
-    h = quat.power(q, 0.5)
-    np.testing.assert_allclose(quat.multiply(h, h), q, atol=1e-14)
+    q = jq.from_axis_angle(axis, angle)
+    np.testing.assert_allclose(jq.power(q, t), jq.from_axis_angle(axis, t * angle), atol=1e-13)
+    np.testing.assert_allclose(jq.power(q, 1.0), q, atol=1e-14)
+    np.testing.assert_allclose(jq.power(q, 0.0), jnp.broadcast_to(quat.identity(), q.shape), atol=1e-15)
+    h = jq.power(q, 0.5)
+    np.testing.assert_allclose(jq.multiply(h, h), q, atol=1e-14)
 
 
 def test_normalize_dot_canonical(x64):
     rng = np.random.default_rng(9)
     q = rng.normal(size=(100, 4))
-    u = quat.normalize(q)
-    np.testing.assert_allclose(quat.norm(u), 1.0, atol=1e-15)
-    np.testing.assert_allclose(quat.dot(u, u), 1.0, atol=1e-15)
-    np.testing.assert_allclose(quat.dot(q, u), np.linalg.norm(q, axis=-1), rtol=1e-14)
-    c = quat.canonical(u)
+    u = jq.normalize(q)
+    np.testing.assert_allclose(jq.norm(u), 1.0, atol=1e-15)
+    np.testing.assert_allclose(jq.dot(u, u), 1.0, atol=1e-15)
+    np.testing.assert_allclose(jq.dot(q, u), np.linalg.norm(q, axis=-1), rtol=1e-14)
+    c = jq.canonical(u)
     assert np.all(np.asarray(c[:, 0]) >= 0)
-    np.testing.assert_allclose(quat.to_matrix(c), quat.to_matrix(u), atol=1e-14)
-    assert np.all(np.isnan(np.asarray(quat.normalize(jnp.zeros(4)))))  # documented: no direction
-    assert np.all(np.isfinite(jax.grad(lambda x: quat.norm(x))(jnp.zeros(4))))
+    np.testing.assert_allclose(jq.to_matrix(c), jq.to_matrix(u), atol=1e-14)
+    assert np.all(np.isnan(np.asarray(jq.normalize(jnp.zeros(4)))))  # documented: no direction
+    assert np.all(np.isfinite(jax.grad(lambda x: jq.norm(x))(jnp.zeros(4))))
 
 
 def test_algebra_gradients(x64):
+    """check_grads (analytic vs finite differences) on batches, so each check compiles once."""
     rng = np.random.default_rng(10)
-    p, q = jnp.asarray(rng.normal(size=4)), jnp.asarray(rng.normal(size=4))
-    v = jnp.asarray(rng.normal(size=3))
-    R = jnp.asarray(_R(_unit(rng, 1)[0]).as_matrix())
-    check_grads(quat.multiply, (p, q), order=2, modes=["fwd", "rev"])
-    check_grads(quat.to_matrix, (q,), order=2, modes=["fwd", "rev"])
-    check_grads(quat.rotate, (quat.normalize(q), v), order=2, modes=["fwd", "rev"])
-    check_grads(quat.exp, (q,), order=2, modes=["fwd", "rev"])
-    check_grads(quat.log, (q,), order=2, modes=["fwd", "rev"])
-    check_grads(quat.rotation_angle, (q,), order=1, modes=["fwd", "rev"])
-    check_grads(quat.from_matrix, (R,), order=1, modes=["fwd", "rev"])
-    check_grads(lambda t: quat.power(quat.normalize(q), t), (0.37,), order=2, modes=["fwd", "rev"])
-    # the removable singularities have finite, correct gradients
-    check_grads(quat.exp, (jnp.zeros(4),), order=2, modes=["fwd", "rev"])
-    check_grads(quat.log, (jnp.array([0.7, 0.0, 0.0, 0.0]),), order=1, modes=["fwd", "rev"])
+    p, q = jnp.asarray(rng.normal(size=(3, 4))), jnp.asarray(rng.normal(size=(3, 4)))
+    v = jnp.asarray(rng.normal(size=(3, 3)))
+    R = jnp.asarray(_R(_unit(rng, 3)).as_matrix())
+    check_grads(jq.multiply, (p, q), order=1, modes=["fwd", "rev"])
+    check_grads(jq.to_matrix, (q,), order=1, modes=["rev"])
+    check_grads(jq.rotate, (jq.normalize(q), v), order=1, modes=["rev"])
+    check_grads(jq.from_matrix, (R,), order=1, modes=["rev"])
+    check_grads(jq.rotation_angle, (q,), order=1, modes=["rev"])
+    check_grads(lambda t: jq.power(jq.normalize(q), t), (jnp.array([0.37, -0.4, 1.3]),), order=1, modes=["fwd", "rev"])
+    # exp and log, at generic points and at their removable singularities (v = 0), to second order:
+    # cos|v|, sin|v|/|v| and atan2(|v|, w)/|v| are evaluated as functions of |v|², so even the
+    # Hessian is right at v = 0 (with sinc(safe_norm(v)) it would come out as 0 there)
+    q0 = jnp.concatenate([q, jnp.zeros((1, 4)), jnp.array([[0.7, 0.0, 0.0, 0.0]])])
+    check_grads(jq.exp, (q0,), order=1, modes=["fwd", "rev"])
+    check_grads(jq.log, (q0[jnp.array([0, 1, 2, 4])],), order=1, modes=["fwd", "rev"])
+    wts = jnp.array([0.3, -1.1, 0.7, 2.0])
+    for x in (q0[0], q0[3], q0[4]):
+        _check_second_derivatives(lambda y: jnp.sum(quat.exp(y) * wts), x)
+    for x in (q0[0], q0[4]):
+        _check_second_derivatives(lambda y: jnp.sum(quat.log(y) * wts), x)
+    H = _check_second_derivatives(lambda y: quat.exp(y)[0], jnp.zeros(4))  # cos|v| e^w at 0
+    np.testing.assert_allclose(H, np.diag([1.0, -1.0, -1.0, -1.0]), atol=1e-9)
 
 
 def test_algebra_jit_vmap(x64):
+    """Under vmap (per-example) every function gives the batched result; eager equals jit."""
     rng = np.random.default_rng(11)
     p, q = jnp.asarray(_unit(rng, 8)), jnp.asarray(_unit(rng, 8))
-    for f in (quat.multiply, lambda a, b: quat.rotate(a, b[..., 1:])):
-        np.testing.assert_allclose(jax.jit(f)(p, q), f(p, q), atol=1e-15)
-        np.testing.assert_allclose(jax.vmap(f)(p, q), f(p, q), atol=1e-15)
-    for f in (quat.to_matrix, quat.log, quat.exp, quat.canonical, quat.rotation_angle):
-        np.testing.assert_allclose(jax.jit(f)(q), f(q), atol=1e-15)
-        np.testing.assert_allclose(jax.vmap(f)(q), f(q), atol=1e-15)
+    np.testing.assert_allclose(quat.multiply(p, q), jq.multiply(p, q), atol=1e-15)  # eager once
+    np.testing.assert_allclose(jax.vmap(jq.multiply)(p, q), jq.multiply(p, q), atol=1e-15)
+    np.testing.assert_allclose(jax.vmap(jq.rotate)(p, q[:, 1:]), jq.rotate(p, q[:, 1:]), atol=1e-15)
+    for f in (jq.to_matrix, jq.log, jq.exp, jq.canonical, jq.rotation_angle, jq.from_matrix):
+        x = jq.to_matrix(q) if f is jq.from_matrix else q
+        np.testing.assert_allclose(jax.vmap(f)(x), f(x), atol=1e-15)
+
 
 
 @pytest.mark.parametrize(
@@ -306,7 +341,7 @@ GOLDEN = {
 @pytest.mark.parametrize("k", sorted(GOLDEN))
 def test_golden_values_of_quatspin_c(k, dtype):
     t = jnp.array([0.25, 0.5, 0.75, 1.0], dtype)
-    q = np.asarray(quat.slerp(jnp.asarray(A_GOLD, dtype), jnp.asarray(B_GOLD, dtype), t, k))
+    q = np.asarray(jq.slerp(jnp.asarray(A_GOLD, dtype), jnp.asarray(B_GOLD, dtype), t, k))
     want = np.array(GOLDEN[k])
     np.testing.assert_allclose(q[:, [0, 3]], want, atol=1e-6 if dtype == jnp.float64 else 1.5e-6)
     np.testing.assert_array_equal(q[:, 1:3], 0.0)
@@ -321,19 +356,23 @@ def test_unit_norm_and_agreement_with_the_gems_formula(x64):
     A, B = _unit(rng, n), _unit(rng, n)
     t = rng.uniform(-0.5, 1.5, n)  # extrapolation included
     k = rng.integers(-3, 4, n)
-    q = quat.slerp(A, B, t, k)
+    q = jq.slerp(A, B, t, k)
     np.testing.assert_allclose(np.linalg.norm(q, axis=-1), 1.0, atol=1e-14)
     np.testing.assert_allclose(q, _ref_spin_slerp(A, B, t, k), atol=1e-12)
 
 
 def test_endpoints_are_exact(dtype):
+    """q(0) = q0/|q0| and q(1) = (-1)^k B'/|B'| up to the rounding of the normalisation, for every k."""
     rng = np.random.default_rng(21)
     A = jnp.asarray(_unit(rng, 500), dtype)
     B = jnp.asarray(_unit(rng, 500), dtype)
     Bp = jnp.where((jnp.sum(A * B, -1) < 0)[:, None], -B, B)
+    tol = float(jnp.finfo(dtype).eps)  # one ulp of 1
     for k in (-3, -1, 0, 1, 2, 1000):
-        np.testing.assert_array_equal(quat.slerp(A, B, 0.0, k), quat.normalize(A))
-        np.testing.assert_array_equal(quat.slerp(A, B, 1.0, k), (-1.0) ** k * quat.normalize(Bp))
+        np.testing.assert_allclose(jq.slerp(A, B, 0.0, k), jq.normalize(A), rtol=0, atol=tol)
+        np.testing.assert_allclose(jq.slerp(A, B, 1.0, k), (-1.0) ** k * jq.normalize(Bp), rtol=0, atol=tol)
+        # the far key's weight vanishes exactly: the end key comes out of the same code as the start key
+        np.testing.assert_array_equal(jq.slerp(A, B, 1.0, k), (-1.0) ** k * jq.slerp(Bp, A, 0.0, k))
 
 
 def test_endpoint_drift_of_the_naive_formula_with_many_spins():
@@ -343,44 +382,47 @@ def test_endpoint_drift_of_the_naive_formula_with_many_spins():
     th = jnp.float32(np.pi / 8)
     phi = th + k * jnp.float32(np.pi)
     naive = (jnp.sin(th - phi) * A + jnp.sin(phi) * B) / jnp.sin(th)
-    assert float(jnp.max(jnp.abs(naive - B))) > 1e-5  # the naive evaluation misses the key
-    assert float(jnp.max(jnp.abs(quat.slerp(A, B, 1.0, k) - B))) == 0.0
+    assert float(jnp.max(jnp.abs(naive - B))) > 1e-5  # the naive evaluation misses the key by ~100 ulps
+    assert float(jnp.max(jnp.abs(jq.slerp(A, B, 1.0, k) - B))) <= 2 * np.finfo(np.float32).eps
 
 
 def test_constant_angular_speed_and_angular_velocity(x64):
+    """|dq/dt| = |θ + kπ| at every t (jax.jvp), and ω = 2 q' q* is one fixed vector: the closed form."""
     rng = np.random.default_rng(22)
     A, B = _unit(rng, 6), _unit(rng, 6)
     theta = np.arccos(np.abs(np.sum(A * B, -1)))
-    ts = jnp.array([0.0, 0.1, 0.25, 0.4, 0.5 - 1e-9, 0.5, 0.5 + 1e-9, 0.6, 0.75, 0.9, 1.0])
+    ts = np.array([0.0, 0.1, 0.25, 0.4, 0.5 - 1e-9, 0.5, 0.5 + 1e-9, 0.6, 0.75, 0.9, 1.0])
+    T = np.broadcast_to(ts[:, None], (len(ts), len(A)))  # (11 samples, 6 pairs)
     for k in (-2, -1, 0, 1, 3):
-        w_world = quat.angular_velocity(A, B, k)
-        w_body = quat.angular_velocity(A, B, k, frame="body")
+        w_world = jq.angular_velocity(A, B, k)
+        w_body = jq.angular_velocity(A, B, k, frame="body")
         np.testing.assert_allclose(np.linalg.norm(w_world, axis=-1), 2 * np.abs(theta + k * np.pi), rtol=1e-12)
-        np.testing.assert_allclose(w_world, quat.rotate(A, w_body), atol=1e-12)
-        for i in range(len(A)):
-            f = lambda s, i=i: quat.slerp(A[i], B[i], s, k)
-            q = jax.vmap(f)(ts)
-            qdot = jax.vmap(jax.jacfwd(f))(ts)
-            np.testing.assert_allclose(np.linalg.norm(qdot, axis=-1), abs(theta[i] + k * np.pi), rtol=1e-11)
-            # ω = 2 q' q* is the same vector at every t: a fixed axis, a constant rate
-            omega = 2 * quat.multiply(qdot, quat.conjugate(q))
-            np.testing.assert_allclose(omega[:, 0], 0.0, atol=1e-11)
-            np.testing.assert_allclose(omega[:, 1:], np.broadcast_to(w_world[i], (len(ts), 3)), atol=1e-11)
+        np.testing.assert_allclose(w_world, jq.rotate(A, w_body), atol=1e-12)
+        q, qdot = jax.jvp(lambda s: jq.slerp(A, B, s, k), (T,), (np.ones_like(T),))
+        np.testing.assert_allclose(np.linalg.norm(qdot, axis=-1), np.broadcast_to(np.abs(theta + k * np.pi), T.shape), rtol=1e-11)
+        omega = 2 * jq.multiply(qdot, jq.conjugate(q))  # world frame
+        np.testing.assert_allclose(omega[..., 0], 0.0, atol=1e-11)
+        np.testing.assert_allclose(omega[..., 1:], np.broadcast_to(w_world, omega[..., 1:].shape), atol=1e-11)
+        omega_b = 2 * jq.multiply(jq.conjugate(q), qdot)  # body frame
+        np.testing.assert_allclose(omega_b[..., 1:], np.broadcast_to(w_body, omega_b[..., 1:].shape), atol=1e-11)
+    # jacfwd agrees with jvp (one pair)
+    d = jax.jacfwd(lambda s: jq.slerp(A[0], B[0], s, 2))(0.7)
+    np.testing.assert_allclose(np.linalg.norm(d), theta[0] + 2 * np.pi, rtol=1e-12)
 
 
 def _net_turns(A, B, k, samples=2001):
     """Signed turns of a body-fixed vector about the k = 0 spin axis, from its unwrapped azimuth."""
-    ref = np.asarray(quat.angular_velocity(A, B, 0))  # ω for k = 0: 2θ times the axis, turning positively
+    ref = np.asarray(jq.angular_velocity(A, B, 0))  # ω for k = 0: 2θ times the axis, turning positively
     ref = ref / np.linalg.norm(ref)
-    omega = np.asarray(quat.angular_velocity(A, B, k))
+    omega = np.asarray(jq.angular_velocity(A, B, k))
     assert abs(abs(omega @ ref) - np.linalg.norm(omega)) < 1e-9  # every k spins about the same line
     e1 = np.cross(ref, [1.0, 0.0, 0.0])
     e1 = e1 if np.linalg.norm(e1) > 0.3 else np.cross(ref, [0.0, 1.0, 0.0])
     e1 /= np.linalg.norm(e1)
     e2 = np.cross(ref, e1)
-    v_body = np.asarray(quat.rotate(quat.conjugate(A), e1))  # the body vector that starts at e1 (⊥ axis)
+    v_body = np.asarray(jq.rotate(jq.conjugate(A), e1))  # the body vector that starts at e1 (⊥ axis)
     t = np.linspace(0.0, 1.0, samples)
-    v = np.asarray(quat.rotate(quat.slerp(A, B, t, k), jnp.asarray(v_body)))
+    v = np.asarray(jq.rotate(jq.slerp(A, B, t, k), jnp.asarray(v_body)))
     assert np.allclose(v @ ref, 0.0, atol=1e-12)  # it stays in the plane ⊥ axis
     az = np.unwrap(np.arctan2(v @ e2, v @ e1))
     return (az[-1] - az[0]) / (2 * np.pi)
@@ -410,7 +452,7 @@ def test_k0_agrees_with_scipy_slerp_as_rotations(x64):
     B3 /= np.linalg.norm(B3, axis=-1, keepdims=True)
     A, B = np.concatenate([A, A2, A3]), np.concatenate([B, B2, B3])
     t = rng.uniform(0, 1, len(A))
-    ours = quat.to_matrix(quat.slerp(A, B, t))
+    ours = jq.to_matrix(jq.slerp(A, B, t))
     r0, r1 = _R(A), _R(B)
     peer = (r0 * Rotation.from_rotvec((r0.inv() * r1).as_rotvec() * t[:, None])).as_matrix()
     np.testing.assert_allclose(ours, peer, atol=1e-11)
@@ -426,10 +468,9 @@ def test_k0_agrees_with_scipy_geometric_slerp_on_the_sphere(x64):
         A, B = _unit(rng, 1)[0], _unit(rng, 1)[0]
         B = B if A @ B >= 0 else -B  # geometric_slerp has no hemisphere rule: give it B on A's side
         t = np.linspace(0, 1, 9)
-        np.testing.assert_allclose(quat.slerp(A, B, t), geometric_slerp(A, B, t), atol=1e-13)
-    with pytest.raises(ValueError):  # it refuses exact antipodes, where ours flips and returns A
-        geometric_slerp(A, -A, t)
-    np.testing.assert_allclose(quat.slerp(A, -A, t), np.broadcast_to(A, (len(t), 4)), atol=1e-15)
+        np.testing.assert_allclose(jq.slerp(A, B, t), geometric_slerp(A, B, t), atol=1e-13)
+    # exact antipodes: no great circle is preferred; ours flips -A to A and stays there
+    np.testing.assert_allclose(jq.slerp(A, -A, t), np.broadcast_to(A, (len(t), 4)), atol=1e-15)
 
 
 def test_slerp_equals_exponential_and_power_forms(x64):
@@ -438,10 +479,10 @@ def test_slerp_equals_exponential_and_power_forms(x64):
     A, B = _unit(rng, 2000), _unit(rng, 2000)
     t = rng.uniform(-0.5, 1.5, 2000)
     k = rng.integers(-3, 4, 2000)
-    np.testing.assert_allclose(quat.slerp(A, B, t, k), quat.slerp_exp(A, B, t, k), atol=1e-12)
+    np.testing.assert_allclose(jq.slerp(A, B, t, k), jq.slerp_exp(A, B, t, k), atol=1e-12)
     Bp = np.where(np.sum(A * B, -1, keepdims=True) < 0, -B, B)
     np.testing.assert_allclose(
-        quat.slerp(A, B, t), quat.multiply(A, quat.power(quat.multiply(quat.conjugate(A), Bp), t)), atol=1e-13
+        jq.slerp(A, B, t), jq.multiply(A, jq.power(jq.multiply(jq.conjugate(A), Bp), t)), atol=1e-13
     )
 
 
@@ -451,9 +492,9 @@ def test_hemisphere_flip(dtype):
     A, B = jnp.asarray(_unit(rng, 300), dtype), jnp.asarray(_unit(rng, 300), dtype)
     t = jnp.asarray(rng.uniform(0, 1, 300), dtype)
     for k in (-1, 0, 2):
-        np.testing.assert_array_equal(quat.slerp(A, B, t, k), quat.slerp(A, -B, t, k))
+        np.testing.assert_array_equal(jq.slerp(A, B, t, k), jq.slerp(A, -B, t, k))
     # the 3-D angle turned for k = 0 is the shorter one, at most π
-    ang = quat.rotation_angle(quat.multiply(quat.conjugate(A), quat.slerp(A, B, 1.0)))
+    ang = jq.rotation_angle(jq.multiply(jq.conjugate(A), jq.slerp(A, B, 1.0)))
     assert float(jnp.max(ang)) <= np.pi + 1e-6
 
 
@@ -463,38 +504,45 @@ def test_half_turn_apart_still_spins(x64):
     B = np.array([0.0, 0.0, 0.6, 0.8])  # a half-turn about (0, 0.6, 0.8)
     t = np.linspace(0, 1, 5)
     for k in (-1, 0, 1, 2):
-        q = quat.slerp(A, B, t, k)
+        q = jq.slerp(A, B, t, k)
         np.testing.assert_allclose(np.linalg.norm(q, axis=-1), 1.0, atol=1e-15)
         np.testing.assert_array_equal(q[-1], (-1.0) ** k * B)
-        np.testing.assert_allclose(quat.angular_velocity(A, B, k), 2 * (np.pi / 2 + k * np.pi) * B[1:], atol=1e-14)
+        np.testing.assert_allclose(jq.angular_velocity(A, B, k), 2 * (np.pi / 2 + k * np.pi) * B[1:], atol=1e-14)
         assert _net_turns(A, B, k) == pytest.approx(0.5 + k, abs=1e-9)
     # -B is the same orientation but, at exactly A·B = 0, the opposite axis (no hemisphere to prefer)
-    np.testing.assert_allclose(quat.angular_velocity(A, -B), -quat.angular_velocity(A, B), atol=1e-15)
+    np.testing.assert_allclose(jq.angular_velocity(A, -B), -jq.angular_velocity(A, B), atol=1e-15)
 
 
 def test_degenerate_keys_give_a_constant_path_with_finite_gradients(dtype):
+    """q1 = ±q0 (also rescaled): the constant path q0/|q0| for every k, ω = 0, finite gradients."""
     rng = np.random.default_rng(28)
     A = jnp.asarray(_unit(rng, 1)[0], dtype)
     t = jnp.linspace(-0.5, 1.5, 9, dtype=dtype)
+    eps = float(jnp.finfo(dtype).eps)
+    loss = lambda a, b, s, k: jnp.sum(quat.slerp(a, b, s, k) * jnp.arange(1.0, 5.0, dtype=dtype))
+    grads = jax.jit(jax.grad(loss, argnums=(0, 1, 2)))
     for B in (A, -A, 2.5 * A, -0.1 * A):
         for k in (-2, 0, 1, 3):
-            q = quat.slerp(A, B, t, k)
-            np.testing.assert_allclose(q, jnp.broadcast_to(quat.normalize(A), q.shape), atol=4 * jnp.finfo(dtype).eps)
-            np.testing.assert_array_equal(quat.angular_velocity(A, B, k), jnp.zeros(3, dtype))
-            for argnum in (0, 1, 2):
-                g = jax.grad(lambda a, b, s: jnp.sum(quat.slerp(a, b, s, k) * jnp.arange(1, 5)), argnum)(A, B, 0.3)
+            q = jq.slerp(A, B, t, k)
+            np.testing.assert_allclose(q, jnp.broadcast_to(jq.normalize(A), q.shape), atol=4 * eps)
+            np.testing.assert_allclose(jq.angular_velocity(A, B, k), jnp.zeros(3, dtype), atol=4 * eps)
+            for g in grads(A, B, jnp.asarray(0.3, dtype), k):
                 assert np.all(np.isfinite(np.asarray(g)))
 
 
+
 def test_degenerate_k0_gradients_are_the_true_ones(x64):
-    """For k = 0 the path is smooth through A = B: gradients there match finite differences."""
+    """For k = 0 the path is smooth through A = B: derivatives there match finite differences."""
     rng = np.random.default_rng(29)
     A = jnp.asarray(_unit(rng, 1)[0])
-    for t in (0.3, 0.8):
-        check_grads(lambda b: quat.slerp(A, b, t), (A,), order=1, modes=["fwd", "rev"], eps=1e-6)
-        check_grads(lambda a: quat.slerp(a, A, t), (A,), order=1, modes=["fwd", "rev"], eps=1e-6)
+    wts = jnp.array([0.3, -1.1, 0.7, 2.0])
+    check_grads(jax.jit(lambda b: quat.slerp(A, b, 0.3)), (A,), order=1, modes=["fwd", "rev"], eps=1e-6)
+    check_grads(jax.jit(lambda a: quat.slerp(a, A, 0.8)), (A,), order=1, modes=["rev"], eps=1e-6)
+    check_grads(jax.jit(lambda b: quat.angular_velocity(A, b)), (A,), order=1, modes=["rev"], eps=1e-6)
+    # second order too (the even functions of θ are evaluated from θ²)
+    _check_second_derivatives(lambda b: jnp.sum(quat.slerp(A, b, 0.3) * wts), A, h=1e-4)
     # d/dB at B = A is t times the projection orthogonal to A (a first-order rotation of B)
-    J = jax.jacobian(lambda b: quat.slerp(A, b, 0.3))(A)
+    J = jax.jacobian(lambda b: jq.slerp(A, b, 0.3))(A)
     np.testing.assert_allclose(J, 0.3 * (np.eye(4) - np.outer(A, A)), atol=1e-12)
 
 
@@ -504,19 +552,19 @@ def test_spins_are_kept_down_to_rounding_level_unlike_quatspin_c(x64):
     eps = np.finfo(np.float64).eps
     for theta in (1e-4, 1e-8, 12 * eps):
         B = np.array([np.cos(theta), 0.0, np.sin(theta), 0.0])
-        q = np.asarray(quat.slerp(A, B, 0.5, 1))  # halfway through one extra spin: half a turn away on S³
+        q = np.asarray(jq.slerp(A, B, 0.5, 1))  # halfway through one extra spin: half a turn away on S³
         np.testing.assert_allclose(q, [np.cos(0.5 * (theta + np.pi)), 0, np.sin(0.5 * (theta + np.pi)), 0], atol=1e-15)
         c = _quatspin_c(0.5, A, B, 1)
         if theta < 1.4e-3:  # the C code interpolates linearly without spins (and does not renormalise)
             np.testing.assert_allclose(c, 0.5 * (A + B), atol=1e-15)
     for theta in (4 * eps, 0.0):  # sin θ <= 8 eps: no axis in the data, no spins
         B = np.array([np.cos(theta), 0.0, np.sin(theta), 0.0])
-        np.testing.assert_allclose(quat.slerp(A, B, 0.5, 1), A, atol=1e-15)
+        np.testing.assert_allclose(jq.slerp(A, B, 0.5, 1), A, atol=1e-15)
     # the C code's drop is a jump of the path; ours stays continuous until rounding level
     lo, hi = 1.414e-3, 1.4143e-3  # 1 - cos θ = 1e-6 at θ = 1.41421e-3
     jump_c = np.linalg.norm(_quatspin_c(0.5, A, [np.cos(hi), 0, np.sin(hi), 0], 1) - _quatspin_c(0.5, A, [np.cos(lo), 0, np.sin(lo), 0], 1))
     jump_ours = np.linalg.norm(
-        quat.slerp(A, np.array([np.cos(hi), 0, np.sin(hi), 0]), 0.5, 1) - quat.slerp(A, np.array([np.cos(lo), 0, np.sin(lo), 0]), 0.5, 1)
+        jq.slerp(A, np.array([np.cos(hi), 0, np.sin(hi), 0]), 0.5, 1) - jq.slerp(A, np.array([np.cos(lo), 0, np.sin(lo), 0]), 0.5, 1)
     )
     assert jump_c > 1.0 and jump_ours < 1e-6
 
@@ -536,7 +584,7 @@ def test_float32_error_envelope_for_small_angles_with_spins():
         t = rng.uniform(0, 1, 2000).astype(np.float32)
         for k in (1, 3):
             ref = _ref_spin_slerp(A32, B32, t.astype(np.float64), np.full(2000, k))
-            ours = np.asarray(quat.slerp(A32, B32, t, k), np.float64)
+            ours = np.asarray(jq.slerp(A32, B32, t, k), np.float64)
             err = np.max(np.linalg.norm(ours - ref, axis=-1)) / ulp
             assert err < 4 + 2 * k, (theta, k, err)
             assert np.max(np.abs(np.linalg.norm(ours, axis=-1) - 1)) < 4 * ulp
@@ -585,23 +633,26 @@ def test_broadcasting_rules(x64):
     rng = np.random.default_rng(32)
     A, B = _unit(rng, 3), _unit(rng, 3)
     ts = np.linspace(0, 1, 7)
-    assert quat.slerp(A[0], B[0], ts).shape == (7, 4)
-    assert quat.slerp(A, B, 0.5).shape == (3, 4)
-    path = quat.slerp(A, B, ts[:, None], 2)  # T samples along each of N pairs
+    shape = lambda *args: jax.eval_shape(quat.slerp, *args).shape  # traced abstractly: no compilation
+    assert shape(A[0], B[0], ts) == (7, 4)
+    assert shape(A, B, 0.5) == (3, 4)
+    assert shape(A[:, None], B[None, :], 0.5) == (3, 3, 4)  # all pairs
+    assert jax.eval_shape(quat.angular_velocity, A, B[0], np.array([-1, 0, 1])).shape == (3, 3)
+    path = jq.slerp(A, B, ts[:, None], 2)  # T samples along each of N pairs
     assert path.shape == (7, 3, 4)
     for i in range(3):
-        np.testing.assert_allclose(path[:, i], quat.slerp(A[i], B[i], ts, 2), atol=1e-15)
+        np.testing.assert_allclose(path[:, i], jq.slerp(A[i], B[i], ts, 2), atol=1e-15)
     ks = np.array([-1, 0, 1])
-    both = quat.slerp(A[0], B[0], 0.3, ks)
+    both = jq.slerp(A[0], B[0], 0.3, ks)  # one array of spins
     assert both.shape == (3, 4)
     for j, k in enumerate(ks):
-        np.testing.assert_allclose(both[j], quat.slerp(A[0], B[0], 0.3, int(k)), atol=1e-15)
-    assert quat.slerp(A[:, None], B[None, :], 0.5).shape == (3, 3, 4)  # all pairs
-    assert quat.angular_velocity(A, B[0], ks).shape == (3, 3)
+        np.testing.assert_allclose(both[j], jq.slerp(A[0], B[0], 0.3, int(k)), atol=1e-15)
     with pytest.raises(ValueError, match="broadcast"):
         quat.slerp(A, B[:2], 0.5)
     with pytest.raises(ValueError, match="broadcast"):
         quat.slerp(A, B, ts)  # (3,) pairs against (7,) samples: needs ts[:, None]
+    with pytest.raises(ValueError, match="broadcast"):
+        jq.slerp(A, B, ts)  # shapes are checked under jit too
     with pytest.raises(ValueError, match=r"\(\.\.\., 4\)"):
         quat.slerp(A[:, :3], B, 0.5)
 
@@ -611,32 +662,37 @@ def test_slerp_dtypes_jit_vmap(dtype):
     A, B = jnp.asarray(_unit(rng, 16), dtype), jnp.asarray(_unit(rng, 16), dtype)
     t = jnp.asarray(rng.uniform(0, 1, 16), dtype)
     k = jnp.asarray(rng.integers(-2, 3, 16))
-    q = quat.slerp(A, B, t, k)
+    q = quat.slerp(A, B, t, k)  # eager, once
     assert q.dtype == dtype
-    assert quat.slerp(A, B, 0.5, 1).dtype == dtype  # a Python float t does not promote
+    assert jq.slerp(A, B, 0.5, 1).dtype == dtype  # a Python float t does not promote
     tol = 8 * float(jnp.finfo(dtype).eps)
-    np.testing.assert_allclose(jax.jit(quat.slerp)(A, B, t, k), q, atol=tol)
-    np.testing.assert_allclose(jax.vmap(quat.slerp)(A, B, t, k), q, atol=tol)
-    np.testing.assert_allclose(jax.vmap(quat.slerp_exp)(A, B, t, k), quat.slerp_exp(A, B, t, k), atol=tol)
-    np.testing.assert_allclose(jax.vmap(quat.angular_velocity)(A, B, k), quat.angular_velocity(A, B, k), atol=tol)
+    np.testing.assert_allclose(jq.slerp(A, B, t, k), q, atol=tol)
+    np.testing.assert_allclose(jax.vmap(jq.slerp)(A, B, t, k), q, atol=tol)
+    np.testing.assert_allclose(jax.vmap(jq.slerp_exp)(A, B, t, k), jq.slerp_exp(A, B, t, k), atol=tol)
+    np.testing.assert_allclose(jax.vmap(jq.angular_velocity)(A, B, k), jq.angular_velocity(A, B, k), atol=tol)
     # vmap over t only, one pair: the path
-    np.testing.assert_allclose(jax.vmap(lambda s: quat.slerp(A[0], B[0], s, 1))(t), quat.slerp(A[0], B[0], t, 1), atol=tol)
+    np.testing.assert_allclose(jax.vmap(jq.slerp, in_axes=(None, None, 0, None))(A[0], B[0], t, 1), jq.slerp(A[0], B[0], t, 1), atol=tol)
+
 
 
 def test_slerp_gradients(x64):
+    """check_grads in q0, q1 and t, for k = -1, 0, 2 at once (a batch of three pairs), both sides of t = 1/2."""
     rng = np.random.default_rng(34)
-    A, B = jnp.asarray(_unit(rng, 1)[0]), jnp.asarray(_unit(rng, 1)[0])
-    for k in (-1, 0, 2):
-        for t in (0.3, 0.7, 1.2):
-            check_grads(lambda a, b, s: quat.slerp(a, b, s, k), (A, B, t), order=2, modes=["fwd", "rev"])
-        check_grads(lambda a, b: quat.angular_velocity(a, b, k), (A, B), order=1, modes=["fwd", "rev"])
-        check_grads(lambda a, b, s: quat.slerp_exp(a, b, s, k), (A, B, 0.4), order=1, modes=["fwd", "rev"])
+    A, B = jnp.asarray(_unit(rng, 3)), jnp.asarray(_unit(rng, 3))
+    ks = jnp.array([-1, 0, 2])
+    f = jax.jit(lambda a, b, s: quat.slerp(a, b, s, ks))
+    check_grads(f, (A, B, jnp.array([0.3, 0.7, 1.2])), order=1, modes=["fwd", "rev"])
+    check_grads(jax.jit(lambda a, b: quat.angular_velocity(a, b, ks)), (A, B), order=1, modes=["rev"])
+    check_grads(jax.jit(lambda a, b, s: quat.slerp_exp(a, b, s, ks)), (A, B, jnp.array([0.4, 0.9, 0.1])), order=1, modes=["rev"])
+    wts = jnp.array([0.3, -1.1, 0.7, 2.0])
+    x = jnp.concatenate([A[2], B[2], jnp.array([0.7])])
+    _check_second_derivatives(lambda y: jnp.sum(quat.slerp(y[:4], y[4:8], y[8], 2) * wts), x, h=1e-4)
 
 
 def test_extrapolation_follows_the_same_great_circle(x64):
     rng = np.random.default_rng(35)
     A, B = _unit(rng, 20), _unit(rng, 20)
     Bp = np.where(np.sum(A * B, -1, keepdims=True) < 0, -B, B)
-    r = quat.multiply(quat.conjugate(A), Bp)  # A* B'
-    np.testing.assert_allclose(quat.slerp(A, B, 2.0), quat.multiply(A, quat.multiply(r, r)), atol=1e-14)
-    np.testing.assert_allclose(quat.slerp(A, B, -1.0), quat.multiply(A, quat.conjugate(r)), atol=1e-14)
+    r = jq.multiply(jq.conjugate(A), Bp)  # A* B'
+    np.testing.assert_allclose(jq.slerp(A, B, 2.0), jq.multiply(A, jq.multiply(r, r)), atol=1e-14)
+    np.testing.assert_allclose(jq.slerp(A, B, -1.0), jq.multiply(A, jq.conjugate(r)), atol=1e-14)

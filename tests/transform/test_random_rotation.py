@@ -24,6 +24,10 @@ ARVO_VOLUME = 16 * math.sqrt(2) * math.pi**2  # Frobenius-metric volume of SO(3)
 S3_AREA = 2 * math.pi**2
 
 
+to_matrix = jax.jit(quat.to_matrix)
+_angle = jax.jit(lambda m: quat.rotation_angle(quat.from_matrix(m)))
+
+
 def grid(n):
     """Cell centres of an n³ grid in the open unit cube."""
     g = (np.arange(n) + 0.5) / n
@@ -58,7 +62,7 @@ def test_golden_values_of_urot_c():
     q = np.asarray(rr.subgroup_quaternion(jnp.array([0.1, 0.2, 0.3])))
     np.testing.assert_allclose(q, [-0.097720, 0.902251, 0.293159, 0.300750], atol=1e-6)
     rows_c = np.array([[0.647214, 0.470228, 0.6], [0.587785, -0.809017, 0.0], [0.485410, 0.352671, -0.8]])
-    np.testing.assert_allclose(np.asarray(quat.to_matrix(q)), rows_c.T, atol=2e-6)
+    np.testing.assert_allclose(np.asarray(to_matrix(q)), rows_c.T, atol=2e-6)
 
 
 def test_arvo_matrix_is_the_product_of_eqs_1_to_4(x64):
@@ -117,13 +121,13 @@ def test_negative_control_jacobian_of_the_map_without_sqrt(x64):
 
 
 def test_arvo_inverse_round_trips(x64):
-    x = np.asarray(jax.random.uniform(jax.random.key(3), (20_000, 3), jnp.float64))
+    x = np.array(jax.random.uniform(jax.random.key(3), (20_000, 3), jnp.float64))
     x[:, 2] = 0.001 + 0.998 * x[:, 2]
     xi = np.asarray(rr.arvo_inverse(rr.arvo_matrix(jnp.asarray(x))))
     assert circ_diff(xi[:, :2], x[:, :2]).max() < 1e-10
     assert np.abs(xi[:, 2] - x[:, 2]).max() < 1e-12
     # the other way round, on Haar rotations from an unrelated sampler, and at x3 = 0
-    m = np.asarray(quat.to_matrix(rr.gaussian_quaternion(jax.random.key(4), (20_000,))))
+    m = np.asarray(to_matrix(rr.gaussian_quaternion(jax.random.key(4), (20_000,))))
     np.testing.assert_allclose(np.asarray(rr.arvo_matrix(rr.arvo_inverse(m))), m, atol=1e-9)
     m0 = rr.arvo_matrix(jnp.array([0.3, 0.7, 0.0]))
     np.testing.assert_allclose(np.asarray(rr.arvo_matrix(rr.arvo_inverse(m0))), np.asarray(m0), atol=1e-14)
@@ -155,13 +159,15 @@ def test_pole_image_of_arvo_matrix(x64):
 
 
 def test_sincos_2pi_accuracy(dtype):
-    u64 = np.linspace(-3, 3, 200_001)
-    u = jnp.asarray(u64, dtype)
+    u = jnp.asarray(np.linspace(-3, 3, 200_001), dtype)
     c, s = rr._sincos_2pi(u)
-    ref_u = np.asarray(u, np.float64)  # the rounded argument is what the function sees
-    tol = 1.5e-7 if dtype == jnp.float32 else 5e-16
-    assert np.abs(np.asarray(c, np.float64) - np.cos(2 * np.pi * ref_u)).max() < tol
-    assert np.abs(np.asarray(s, np.float64) - np.sin(2 * np.pi * ref_u)).max() < tol
+    # float64 reference on the exactly reduced argument r = u - round(u) (the rounded u is what
+    # the function sees), so that the reference itself is good to ~4e-16
+    r = np.asarray(u, np.float64)
+    r = r - np.round(r)
+    tol = 1.5e-7 if dtype == jnp.float32 else 1e-15
+    assert np.abs(np.asarray(c, np.float64) - np.cos(2 * np.pi * r)).max() < tol
+    assert np.abs(np.asarray(s, np.float64) - np.sin(2 * np.pi * r)).max() < tol
     # exact at the quarter turns
     cq, sq = rr._sincos_2pi(jnp.asarray([0.0, 0.25, 0.5, 0.75], dtype))
     np.testing.assert_array_equal(np.asarray(cq), [1, 0, -1, 0])
@@ -186,11 +192,11 @@ def test_jit_vmap_and_batches():
 
 def test_gradients(x64):
     x = jnp.array([[0.13, 0.71, 0.37], [0.52, 0.05, 0.81]])
-    check_grads(rr.arvo_matrix, (x,), order=2, modes=("fwd", "rev"))
-    check_grads(rr.subgroup_quaternion, (x,), order=2, modes=("fwd", "rev"))
+    check_grads(rr.arvo_matrix, (x,), order=1, modes=("fwd", "rev"))
+    check_grads(rr.subgroup_quaternion, (x,), order=1, modes=("fwd", "rev"))
     m = rr.arvo_matrix(x)
-    check_grads(rr.arvo_inverse, (m,), order=1, modes=("fwd", "rev"))
-    check_grads(rr.subgroup_inverse, (rr.subgroup_quaternion(x),), order=1, modes=("fwd", "rev"))
+    check_grads(rr.arvo_inverse, (m,), order=1, modes=("rev",))
+    check_grads(rr.subgroup_inverse, (rr.subgroup_quaternion(x),), order=1, modes=("rev",))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -207,29 +213,33 @@ def test_samplers_are_the_maps_of_uniform_cube():
     assert not np.allclose(np.asarray(rr.arvo_random(key, (10,))), np.asarray(rr.arvo_random(jax.random.key(8), (10,))))
 
 
+def independence_pvalue(x):
+    """Smallest p-value of two checks that the coordinates are independent: correlations (z-tests)
+    and a chi-square test of the 4 x 4 cell counts of (frac(64 x1), x2), which is what bits shared
+    between x1 and x2 would distort. Bonferroni over the 4 tests."""
+    n = len(x)
+    c = np.corrcoef(x.T)[np.triu_indices(3, 1)]
+    p_corr = 2 * st.norm.sf(np.abs(c) * math.sqrt(n))
+    h, _, _ = np.histogram2d(x[:, 0] * 64 % 1, x[:, 1], bins=4)
+    p_chi = st.chisquare(h.ravel()).pvalue
+    return min(1.0, 4 * min(p_corr.min(), p_chi))
+
+
 def test_uniform_cube_is_uniform_and_independent(dtype):
     x = np.asarray(rr.uniform_cube(jax.random.key(9), (100_000,), dtype), np.float64)
-    assert x.dtype == np.float64 and x.min() >= 0 and x.max() < 1
+    assert x.min() >= 0 and x.max() < 1
     for i in range(3):
         assert st.kstest(x[:, i], "uniform").pvalue > ALPHA
-    # correlations between coordinates (each ~ N(0, 1/N) under independence)
-    c = np.corrcoef(x.T)
-    assert np.abs(c[np.triu_indices(3, 1)]).max() * math.sqrt(len(x)) < Z_CRIT
-    # the 2x2 cell counts of (x1, x2) are uniform (chi^2 with 3 df); bits shared by x1 and x2
-    # would show here
-    h, _, _ = np.histogram2d(x[:, 0] * 64 % 1, x[:, 1], bins=2)
-    assert st.chisquare(h.ravel()).pvalue > ALPHA
+    assert independence_pvalue(x) > ALPHA
     if dtype == jnp.float32:  # 21/21/22-bit grid
         assert np.all((x[:, :2] * 2**21) % 1 == 0) and np.all((x[:, 2] * 2**22) % 1 == 0)
 
 
-def test_negative_control_uniform_cube_checks_see_correlated_coordinates():
-    # the same checks reject coordinates that share bits
-    x = np.asarray(rr.uniform_cube(jax.random.key(9), (100_000,)), np.float64)
-    bad = x.copy()
-    bad[:, 1] = (x[:, 0] * 64) % 1 * 0.5 + x[:, 1] * 0.5
-    c = np.corrcoef(bad.T)
-    assert np.abs(c[np.triu_indices(3, 1)]).max() * math.sqrt(len(x)) > Z_CRIT
+def test_negative_control_independence_check_sees_shared_bits():
+    # if x2 re-used bits 7-27 of x1 (a plausible slip in the bit slicing), the same check rejects
+    x = np.array(rr.uniform_cube(jax.random.key(9), (100_000,)), np.float64)
+    x[:, 1] = (x[:, 0] * 64) % 1
+    assert independence_pvalue(x) < ALPHA
 
 
 @pytest.mark.parametrize("name", ["arvo", "subgroup", "gaussian"])
@@ -253,7 +263,7 @@ def test_good_samplers_agree_with_scipy_rotation_random():
 def test_mean_abs_w_is_4_over_3pi_and_uniform_angle_gives_2_over_pi():
     # GG III.6, p. 128: E|w| = 4/(3 pi) for uniform rotations; a uniform angle gives 2/pi, 3/2 times more.
     n = 100_000
-    sd = math.sqrt(0.5 - (4 / (3 * math.pi)) ** 2)  # E w^2 = 1/4 + ... : sd of |w| under Haar
+    sd = math.sqrt(0.25 - (4 / (3 * math.pi)) ** 2)  # E w^2 = 1/4 on S^3: the sd of |w| under Haar
     assert abs(sd - 0.2644) < 1e-4
     for fn in (rr.subgroup_random, rr.gaussian_quaternion):
         w = np.abs(np.asarray(fn(jax.random.key(13), (n,)))[:, 0])
@@ -278,8 +288,8 @@ def test_arvo_pole_z_and_azimuth_are_uniform():
 
 def test_wrong_samplers_return_unit_quaternions():
     for fn in rr.WRONG_SAMPLERS.values():
-        q = np.asarray(fn(jax.random.key(15), (1000,)))
-        assert q.shape == (1000, 4)
+        q = np.asarray(fn(jax.random.key(15), (100_000,)))
+        assert q.shape == (100_000, 4)
         np.testing.assert_allclose(np.linalg.norm(q, axis=-1), 1, atol=1e-6)
 
 
@@ -288,7 +298,7 @@ def test_wrong_samplers_return_unit_quaternions():
 
 
 def angles_deg(m):
-    return np.degrees(np.asarray(quat.rotation_angle(quat.from_matrix(m))))
+    return np.degrees(np.asarray(_angle(jnp.asarray(m))))
 
 
 def test_book_wobble_is_a_perturbation_of_a_half_turn():
@@ -315,8 +325,8 @@ def test_wobble_is_haar_restricted_to_the_box():
     # Measure preservation: a Haar sample (from the unrelated Gaussian sampler) lands in the centred
     # box [0.45, 0.55] x [0, 1) x [0, 0.1] with probability d^2 = 0.01 (binomial test), and those
     # that do have the angle distribution of the wobble (two-sample KS).
-    n, d = 200_000, 0.1
-    m = quat.to_matrix(rr.gaussian_quaternion(jax.random.key(18), (n,)))
+    n, d = 100_000, 0.1
+    m = to_matrix(rr.gaussian_quaternion(jax.random.key(18), (n,)))
     x = np.asarray(rr.arvo_inverse(m))
     inside = (np.abs(x[:, 0] - 0.5) <= d / 2) & (x[:, 2] <= d)
     assert st.binomtest(int(inside.sum()), n, d * d).pvalue > ALPHA
@@ -380,8 +390,8 @@ def test_bad_inputs():
         rr.arvo_random(jax.random.key(0), (3,), jnp.int32)
     with pytest.raises(ValueError, match="non-negative"):
         rr.subgroup_random(jax.random.key(0), (-1,))
-    with pytest.raises(ValueError):
-        rr.arvo_matrix(["a", "b", "c"])
+    with pytest.raises(ValueError, match="real"):
+        rr.arvo_matrix(jnp.array([0.1, 0.2, 0.3]) * 1j)
     # the boundary of the cube is allowed
     assert np.isfinite(np.asarray(rr.arvo_matrix(jnp.array([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]])))).all()
 

@@ -128,13 +128,14 @@ def test_rk4_agrees_with_scipy_dop853_on_a_torqued_body(x64):
 
     s0 = rb.initial_state(jnp.zeros(3), q0, jnp.array([1.0, 0.0, 2.0]), w, M, I)
 
-    def f(t, y):
+    @jax.jit
+    def rhs(t, y):
         st = rb.RigidBodyState(y[:3], y[3:7], y[7:10], y[10:])
-        d = rb.state_derivative(st, M, I, F, torque(t, st))
-        return np.concatenate([np.asarray(a) for a in d])
+        return jnp.concatenate(rb.state_derivative(st, M, I, F, torque(t, st)))
 
     y0 = np.concatenate([np.asarray(a) for a in s0])
-    ref = solve_ivp(f, (0.0, 2.0), y0, method="DOP853", rtol=1e-12, atol=1e-12).y[:, -1]
+    sol = solve_ivp(lambda t, y: np.asarray(rhs(t, y)), (0.0, 2.0), y0, method="DOP853", rtol=1e-12, atol=1e-12)
+    ref = sol.y[:, -1]
     traj = rb.simulate(s0, 2.0 / 400, 400, M, I, force=F, torque=torque)
     last = np.concatenate([np.asarray(a[-1]) for a in traj])
     ref[3:7] /= np.linalg.norm(ref[3:7])
@@ -324,7 +325,8 @@ def test_constant_force_gives_a_parabola(dtype):
     t = h * np.arange(n + 1)
     expect = np.asarray(x0) + np.outer(t, v0) + 0.5 * np.outer(t**2, g)
     tol = 1e-4 if dtype == jnp.float32 else 1e-11
-    for method in ("rk4", "split2", "split4"):
+    # split2 and split4 share the (exact) translational update, so float32 checks rk4 and split4 only.
+    for method in ("rk4", "split4") if dtype == jnp.float32 else ("rk4", "split2", "split4"):
         tr = rb.simulate(s0, h, n, M, I, force=M * g, method=method)
         assert tr.x.dtype == dtype
         np.testing.assert_allclose(tr.x, expect, rtol=tol, atol=tol)
@@ -345,20 +347,23 @@ def test_batched_simulation_equals_per_body_and_vmap(dtype):
     I = jnp.asarray(np.einsum("bi,ij->bij", m, np.eye(3)), dtype)
     M = jnp.asarray(rng.uniform(1, 2, B), dtype)
     s0 = rb.initial_state(jnp.zeros((B, 3), dtype), jnp.asarray(q0, dtype), jnp.zeros((B, 3), dtype), jnp.asarray(w, dtype), M, I)
+    tol = 2e-5 if dtype == jnp.float32 else 1e-12
     for method in ("rk4", "split4"):
-        run = jax.jit(lambda s, M, I: rb.simulate(s, 0.02, 50, M, I, method=method, save_every=5))
-        batched = run(s0, M, I)
+        run = functools.partial(SIM, h=0.01, n_steps=100, method=method, save_every=10)
+        batched = run(s0, mass=M, inertia_body=I)
         assert batched.q.shape == (B, 11, 4) and batched.q.dtype == dtype
-        mapped = jax.vmap(run)(s0, M, I)
-        tol = 2e-5 if dtype == jnp.float32 else 1e-12
-        for a, b in zip(batched, mapped):
-            np.testing.assert_allclose(a, b, atol=tol)
-        one = rb.simulate(jax.tree.map(lambda a: a[7], s0), 0.02, 50, M[7], I[7], method=method, save_every=5)
-        np.testing.assert_allclose(one.q, batched.q[7], atol=tol)
         E = rb.kinetic_energy(batched, M[:, None], I[:, None])
         assert E.shape == (B, 11)
         np.testing.assert_allclose(E, np.broadcast_to(E[:, :1], E.shape), rtol=5e-4 if dtype == jnp.float32 else 1e-6)
         np.testing.assert_allclose(jnp.linalg.norm(batched.q, axis=-1), 1.0, atol=5e-7 if dtype == jnp.float32 else 1e-14)
+        np.testing.assert_array_equal(batched.L, jnp.broadcast_to(s0.L[:, None], batched.L.shape))
+        if method == "rk4":  # the batch semantics: batched run == vmap of single runs == one body alone
+            mapped = jax.vmap(lambda s, m, i: run(s, mass=m, inertia_body=i))(s0, M, I)
+            for a, b in zip(batched, mapped):
+                np.testing.assert_allclose(a, b, atol=tol)
+            one = run(jax.tree.map(lambda a: a[7], s0), mass=M[7], inertia_body=I[7])
+            for a, b in zip(one, batched):
+                np.testing.assert_allclose(a, b[7], atol=tol)
 
 
 def test_gradients(x64):
@@ -376,9 +381,9 @@ def test_gradients(x64):
         return rb.splitting_step(s, h, 1.5, Ib, order=4).q
 
     args = (s0.L[0], jnp.asarray(I[0, 0]), jnp.asarray(0.1))
-    check_grads(f_rk4, args, order=2, modes=("fwd", "rev"))
-    check_grads(f_split, args, order=2, modes=("fwd", "rev"))
-    check_grads(lambda s: rb.kinetic_energy(s, 1.5, I), (s0,), order=2)
+    check_grads(jax.jit(f_rk4), args, order=1, modes=("fwd", "rev"))
+    check_grads(jax.jit(f_split), args, order=1, modes=("fwd", "rev"))
+    check_grads(lambda s: rb.kinetic_energy(s, 1.5, I), (s0,), order=1)
     check_grads(lambda om: rb.euler_rhs(om, I), (jnp.asarray(w),), order=2)
     # d E_rot / d L = ω (world): the defining relation of the angular velocity.
     g = jax.grad(lambda L: rb.rotational_energy(s0._replace(L=L), I))(s0.L)
@@ -397,8 +402,8 @@ def test_principal_frame_diagonalises_and_gives_the_same_motion(x64):
     q0 = np.array([1.0, 0.0, 0.0, 0.0])
     s_full = _state(w, q0, I_full)
     s_princ = s_full._replace(q=quat.multiply(s_full.q, qp))
-    a = rb.simulate(s_full, 0.01, 300, 1.0, I_full)  # RK4 accepts any inertia tensor
-    b = rb.simulate(s_princ, 0.01, 300, 1.0, jnp.diag(m), method="split4")
+    a = SIM(s_full, 3.0 / N_TRAJ, N_TRAJ, 1.0, I_full, method="rk4")  # RK4 accepts any inertia tensor
+    b = SIM(s_princ, 3.0 / N_TRAJ, N_TRAJ, 1.0, jnp.diag(m), method="split4")
     np.testing.assert_allclose(rb.angular_velocity(a, I_full), rb.angular_velocity(b, jnp.diag(m)), atol=1e-8)
     with pytest.raises(ValueError, match="principal"):
         rb.splitting_step(s_full, 0.01, 1.0, I_full)

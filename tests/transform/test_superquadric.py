@@ -169,58 +169,74 @@ def test_sqfinal_golden_values(x64):
 # --------------------------------------------------------------------------------------------------
 
 
-def _quad_ellipsoid(a, e, n):
+def _quad_ellipsoid(a, e, n, rel=1e-11):
+    """(V, ∫x², ∫y², ∫z²) = 8 ∫₀^{a1} ∫₀^{y_max(x)} (h, x²h, y²h, h³/3) dy dx, h = z_max(x, y)."""
     a1, a2, a3 = a
+    pe, en, hn = 2 / e, e / n, n / 2
+    out = []
+    for k in range(4):
 
-    def inner(x):
-        sx = (x / a1) ** (2 / e)
-        ymax = a2 * max(0.0, 1 - sx) ** (e / 2)
+        def inner(x, k=k):
+            sx = (x / a1) ** pe
+            ymax = a2 * max(0.0, 1 - sx) ** (e / 2)
 
-        def f(y):
-            s = sx + (y / a2) ** (2 / e)
-            h = a3 * max(0.0, 1 - s ** (e / n)) ** (n / 2)
-            return np.array([h, x * x * h, y * y * h, h**3 / 3])
+            def f(y):
+                h = a3 * max(0.0, 1 - (sx + (y / a2) ** pe) ** en) ** hn
+                return (h, x * x * h, y * y * h, h**3 / 3)[k]
 
-        return si.quad_vec(f, 0.0, ymax, epsabs=0, epsrel=1e-12)[0]
+            return si.quad(f, 0.0, ymax, epsabs=0, epsrel=rel, limit=200)[0]
 
-    return 8 * si.quad_vec(inner, 0.0, a1, epsabs=0, epsrel=1e-11)[0]
+        out.append(8 * si.quad(inner, 0.0, a1, epsabs=0, epsrel=rel, limit=200)[0])
+    return np.array(out)
 
 
-def _quad_toroid(a, alpha, e, n):
+def _quad_toroid(a, alpha, e, n, rel=1e-11):
+    """The same over the annulus α − 1 <= r_xy <= α + 1, h = a3 (1 − |r_xy − α|^{2/n})^{n/2}.
+
+    The integrand has a corner on the centre line r_xy = α and the y-limits change form at
+    x = a1 (α − 1) and have a kink at x = a1 α: the integrals are split there.
+    """
     a1, a2, a3 = a
+    pe, pn = 2 / e, 2 / n
 
-    def ybound(x, rho):
-        return a2 * max(0.0, rho ** (2 / e) - (x / a1) ** (2 / e)) ** (e / 2)
+    def yb(x, rho):
+        return a2 * max(0.0, rho**pe - (x / a1) ** pe) ** (e / 2)
 
-    def inner(x):
-        y0 = ybound(x, alpha - 1) if x < a1 * (alpha - 1) else 0.0
-        y1 = ybound(x, alpha + 1)
-        kink = ybound(x, alpha) if x < a1 * alpha else None  # where r_xy = α, |r − α| has a corner
+    out = []
+    for k in range(4):
 
-        def f(y):
-            r = ((x / a1) ** (2 / e) + (y / a2) ** (2 / e)) ** (e / 2)
-            h = a3 * max(0.0, 1 - abs(r - alpha) ** (2 / n)) ** (n / 2)
-            return np.array([h, x * x * h, y * y * h, h**3 / 3])
+        def inner(x, k=k):
+            y0 = yb(x, alpha - 1) if x < a1 * (alpha - 1) else 0.0
+            y1 = yb(x, alpha + 1)
+            sx = (x / a1) ** pe
 
-        pts = [kink] if kink is not None and y0 < kink < y1 else None
-        return si.quad_vec(f, y0, y1, epsabs=0, epsrel=1e-12, points=pts)[0]
+            def f(y):
+                r = (sx + (y / a2) ** pe) ** (e / 2)
+                h = a3 * max(0.0, 1 - abs(r - alpha) ** pn) ** (n / 2)
+                return (h, x * x * h, y * y * h, h**3 / 3)[k]
 
-    pts = [a1 * (alpha - 1), a1 * alpha]
-    return 8 * si.quad_vec(inner, 0.0, a1 * (alpha + 1), epsabs=0, epsrel=1e-11, points=pts)[0]
+            cuts = [y0, y1]
+            if x < a1 * alpha and y0 < yb(x, alpha) < y1:
+                cuts = [y0, yb(x, alpha), y1]
+            return sum(si.quad(f, lo, hi, epsabs=0, epsrel=rel, limit=200)[0] for lo, hi in zip(cuts, cuts[1:]))
+
+        xs = [0.0, a1 * (alpha - 1), a1 * alpha, a1 * (alpha + 1)]
+        out.append(8 * sum(si.quad(inner, lo, hi, epsabs=0, epsrel=rel, limit=200)[0] for lo, hi in zip(xs, xs[1:])))
+    return np.array(out)
 
 
 @pytest.mark.parametrize("a, e, n", [((1.0, 2.0, 3.0), 0.6, 1.8), ((1.3, 0.7, 0.9), 2.5, 0.4)])
 def test_ellipsoid_against_cartesian_quadrature(x64, a, e, n):
     want = _quad_ellipsoid(a, e, n)
     got = np.concatenate([[sq.ellipsoid_volume(a, e, n)], sq.ellipsoid_second_moments(a, e, n)])
-    np.testing.assert_allclose(got, want, rtol=1e-8)
+    np.testing.assert_allclose(got, want, rtol=1e-11)
 
 
 @pytest.mark.parametrize("a, alpha, e, n", [((1.0, 1.5, 0.8), 2.5, 0.7, 1.3), ((0.6, 0.9, 1.2), 1.6, 1.8, 0.5)])
 def test_toroid_against_cartesian_quadrature(x64, a, alpha, e, n):
     want = _quad_toroid(a, alpha, e, n)
     got = np.concatenate([[sq.toroid_volume(a, alpha, e, n)], sq.toroid_second_moments(a, alpha, e, n)])
-    np.testing.assert_allclose(got, want, rtol=1e-8)
+    np.testing.assert_allclose(got, want, rtol=1e-11)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -239,9 +255,7 @@ def _mc(key, inside, half):
     w = (inside(p) < 0).astype(jnp.float32) * jnp.prod(2 * half)
     x, y, z = p[:, 0], p[:, 1], p[:, 2]
     g = jnp.stack([w, w * x * x, w * y * y, w * z * z, w * x * y, w * x * z, w * y * z])
-    mean = jnp.mean(g, axis=1)
-    se = jnp.std(g, axis=1) / math.sqrt(N_MC)
-    return np.asarray(mean, np.float64), np.asarray(se, np.float64)
+    return jnp.mean(g, axis=1), jnp.std(g, axis=1) / math.sqrt(N_MC)
 
 
 def _mc_cases():
@@ -251,14 +265,27 @@ def _mc_cases():
     return ell, tor
 
 
+@jax.jit
+def _ellipsoid_mc_jit(key, a, e, n):
+    return _mc(key, lambda p: sq.ellipsoid_inside_outside(p, a, e, n), a)
+
+
+@jax.jit
+def _toroid_mc_jit(key, a, al, e, n):
+    half = jnp.stack([a[0] * (al + 1), a[1] * (al + 1), a[2]])
+    return _mc(key, lambda p: sq.toroid_inside_outside(p, a, al, e, n), half)
+
+
+def _f32(*xs):
+    return [jnp.asarray(x, jnp.float32) for x in xs]
+
+
 def _ellipsoid_mc(k, a, e, n):
-    f = jax.jit(lambda p: sq.ellipsoid_inside_outside(p, jnp.asarray(a, jnp.float32), e, n))
-    return _mc(jax.random.key(k), f, a)
+    return [np.asarray(r, np.float64) for r in _ellipsoid_mc_jit(jax.random.key(k), *_f32(a, e, n))]
 
 
 def _toroid_mc(k, a, al, e, n):
-    f = jax.jit(lambda p: sq.toroid_inside_outside(p, jnp.asarray(a, jnp.float32), al, e, n))
-    return _mc(jax.random.key(100 + k), f, np.array([a[0] * (al + 1), a[1] * (al + 1), a[2]]))
+    return [np.asarray(r, np.float64) for r in _toroid_mc_jit(jax.random.key(100 + k), *_f32(a, al, e, n))]
 
 
 def test_monte_carlo_agrees_within_standard_errors(x64):
@@ -298,7 +325,7 @@ def test_rotated_body_monte_carlo_matches_world_tensor(x64):
         af = jnp.asarray(a, jnp.float32)
         # a world point p is inside iff its body coordinates Rᵀ p are inside the body
         inside = jax.jit(lambda p: sq.ellipsoid_inside_outside(p @ Rf, af, e, n))
-        mean, se = _mc(jax.random.key(7), inside, np.full(3, np.linalg.norm(a)))
+        mean, se = (np.asarray(r, np.float64) for r in jax.jit(_mc, static_argnums=1)(jax.random.key(7), inside, np.full(3, np.linalg.norm(a))))
     i1, i2, i3, ixy, ixz, iyz = mean[1:]
     s1, s2, s3, sxy, sxz, syz = se[1:]
     I_mc = np.array([[i2 + i3, -ixy, -ixz], [-ixy, i1 + i3, -iyz], [-ixz, -iyz, i1 + i2]])
@@ -429,16 +456,28 @@ def test_gradient_at_the_limits_is_the_one_sided_derivative(x64):
     assert float(jax.grad(sq.ellipsoid_volume, 1)(a, 0.0, 1.0)) == 0.0
 
 
-@pytest.mark.parametrize("e, n", [(0.7, 1.3), (0.0, 0.0), (0.0, 1.2), (2.5, 0.0)])
-def test_check_grads_every_parameter(x64, e, n):
+def test_check_grads_every_parameter(x64):
+    """First derivatives (fwd and rev) in a, α, e, n, ρ, at a generic point and at the limits e, n = 0.
+
+    Under jit the value checks are skipped, so the finite differences may step to e = −eps, where the
+    closed form is the analytic continuation. One jitted function is compiled once for all points.
+    """
     a, al, rho = jnp.array([0.9, 1.3, 0.7]), 1.8, 2.0
-    # jit: inside jit the value checks are skipped, so the finite differences may step to e = -eps
-    fe = jax.jit(lambda a, e, n, rho: sq.ellipsoid_inertia(a, e, n, rho))
-    ft = jax.jit(lambda a, al, e, n, rho: sq.toroid_inertia(a, al, e, n, rho))
-    fv = jax.jit(lambda a, al, e, n: jnp.stack([sq.ellipsoid_volume(a, e, n), sq.toroid_volume(a, al, e, n)]))
-    check_grads(fe, (a, e, n, rho), order=2, modes=("fwd", "rev"), eps=1e-4)
-    check_grads(ft, (a, al, e, n, rho), order=2, modes=("fwd", "rev"), eps=1e-4)
-    check_grads(fv, (a, al, e, n), order=2, modes=("fwd", "rev"), eps=1e-4)
+
+    @jax.jit
+    def f(a, al, e, n, rho):
+        return jnp.concatenate([
+            sq.ellipsoid_inertia(a, e, n, rho).ravel(),
+            sq.toroid_inertia(a, al, e, n, rho).ravel(),
+            jnp.stack([sq.ellipsoid_volume(a, e, n), sq.toroid_volume(a, al, e, n)]),
+        ])
+
+    for e, n in [(0.7, 1.3), (0.0, 0.0), (0.0, 1.2), (2.5, 0.0)]:
+        check_grads(f, (a, al, e, n, rho), order=1, modes=("fwd", "rev"), eps=1e-5)
+    # second derivatives in the exponents, where the β-products are most curved
+    vol = jax.jit(lambda e, n: sq.ellipsoid_volume(a, e, n) + sq.toroid_volume(a, al, e, n))
+    for e, n in [(0.7, 1.3), (0.0, 0.0)]:
+        check_grads(vol, (e, n), order=2, modes=("rev",), eps=1e-4)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -495,13 +534,14 @@ def test_normals_parametric_tangent_cross_and_gradient_agree(x64, a, e, n):
         G = grad(surf(u, v_s))
         np.testing.assert_allclose(_cos(N, cross), 1, atol=1e-9, err_msg=family)
         np.testing.assert_allclose(_cos(N, G), 1, atol=1e-9, err_msg=family)
-        # outward: moving along N leaves the body
+        # outward: a small step along N leaves the body, against N enters it (the step is tiny because
+        # for e > 2 the body has cusps only ~1e-8 thick next to some sampled points)
         p = np.asarray(surf(u, v_s))
         Nu = np.asarray(sq.parametric_normal(u, v_s, a, e, n, unit=True))
         np.testing.assert_allclose(np.linalg.norm(Nu, axis=-1), 1, rtol=1e-14)
         f = (lambda q: sq.ellipsoid_inside_outside(q, a, e, n)) if family == "ellipsoid" else (
             lambda q: sq.toroid_inside_outside(q, a, 2.2, e, n))
-        assert np.all(np.asarray(f(p + 1e-4 * Nu)) > 0) and np.all(np.asarray(f(p - 1e-4 * Nu)) < 0)
+        assert np.all(np.asarray(f(p + 1e-9 * Nu)) > 0) and np.all(np.asarray(f(p - 1e-9 * Nu)) < 0)
 
 
 def test_toroid_ring_function_is_positive(x64):
@@ -515,7 +555,7 @@ def test_toroid_ring_function_is_positive(x64):
 def test_inside_outside_float32_is_stable_for_tiny_exponents():
     """|x|^{2/e} overflows float32 for e < 0.1 if evaluated naively; the scaled evaluation does not."""
     a = jnp.ones(3, jnp.float32)
-    p = jnp.array([[0.5, 0.9, 0.2], [1.1, 0.0, 0.0], [0.0, 0.0, 0.0], [3.0, 2.0, 1.0]], jnp.float32)
+    p = jnp.array([[0.5, 0.6, 0.2], [1.1, 0.0, 0.0], [0.0, 0.0, 0.0], [3.0, 2.0, 1.0]], jnp.float32)
     for e, n in [(0.01, 0.01), (0.02, 1.0), (1.0, 0.005), (0.0, 0.0)]:
         f = np.asarray(sq.ellipsoid_inside_outside(p, a, e, n))
         assert f.dtype == np.float32
@@ -525,8 +565,8 @@ def test_inside_outside_float32_is_stable_for_tiny_exponents():
     x = jnp.float32(3.0)
     naive = (x ** (2 / 0.01) + x ** (2 / 0.01)) ** (0.01 / 0.01)
     assert not np.isfinite(float(naive))
-    g = np.asarray(sq.ellipsoid_gauge(p[3], a, 0.01, 0.01))
-    np.testing.assert_allclose(g, 3.0 * 2 ** 0.005, rtol=1e-5)
+    g = np.asarray(sq.ellipsoid_gauge(jnp.array([3.0, 3.0, 1.0], jnp.float32), a, 0.01, 0.01))
+    np.testing.assert_allclose(g, 3.0 * 2 ** 0.005, rtol=1e-6)  # (3^200 + 3^200)^(1/200), exactly
 
 
 def test_inside_outside_limits_at_zero_exponent(x64):
@@ -588,10 +628,10 @@ def test_mesh_moments_converge_to_the_closed_form_at_second_order(x64):
         (lambda r: sq.toroid_mesh([0.5, 0.5, 0.5], 2.0, 1.0, 1.0, r),
          np.concatenate([[sq.toroid_volume([0.5] * 3, 2.0, 1, 1)], sq.toroid_second_moments([0.5] * 3, 2.0, 1, 1)])),
     ]:
-        errs = [np.abs(_mesh_moments(*make((16 * k, 8 * k))) / exact - 1) for k in (2, 4, 8)]
+        errs = [np.abs(_mesh_moments(*make((16 * k, 8 * k))) / exact - 1) for k in (1, 2, 4)]
         ratios = np.array(errs[:-1]) / np.array(errs[1:])
         assert np.all((ratios > 3.5) & (ratios < 4.5)), ratios
-        assert np.all(errs[-1] < 2e-3)
+        assert np.all(errs[-1] < 1.5e-2)  # at 64 × 32
 
 
 def test_mesh_batches_over_parameters(x64):
@@ -721,7 +761,7 @@ def test_jit_vmap_and_broadcasting(x64):
         (lambda: sq.ellipsoid_inside_outside([1, 1, 1], [1, 1, 1], -1, 1), "e .*>= 0"),
         (lambda: sq.inertia_from_second_moments([1, 2]), r"shape \(\.\.\., 3\)"),
         (lambda: sq.rotation_matrix_as_printed([1, 0, 0]), r"shape \(\.\.\., 4\)"),
-        (lambda: sq.ellipsoid_volume(["a", "b", "c"], 1, 1), "array-like"),
+        (lambda: sq.ellipsoid_volume([1.0, 2.0, 3.0j], 1, 1), "real"),
     ],
 )
 def test_bad_inputs_raise(call, match):

@@ -1,0 +1,90 @@
+"""nbgrader preprocessors for the book's notebooks, plugged into nbgrader's own pipelines by :mod:`coursework.course`.
+
+``PrepareStudentVersion`` runs first in ``generate_assignment``: it checks the chapter's exercise markup, locks the
+setup cell, removes the book's solution markup and written solutions (:mod:`coursework.student`), adds the note
+for students and records where the version came from. nbgrader's ``ClearSolutions`` and ``ClearHiddenTests``
+then remove the graded solutions and the hidden tests, as usual. ``ClearGradedOutputs`` replaces nbgrader's
+``ClearOutput`` so that the derivation keeps its figures while the graded cells lose theirs. ``GradingExecute``
+is nbgrader's ``Execute`` with a longer time limit for the setup cell, whose imports can be slow on a busy
+machine.
+"""
+
+from __future__ import annotations
+
+import re
+
+from nbgrader.preprocessors import ClearOutput, Execute, NbGraderPreprocessor
+from traitlets import Integer, Unicode
+
+from coursework import notebook, student
+
+
+class PrepareStudentVersion(NbGraderPreprocessor):
+    """Check the markup, lock the setup cell, strip the book's solutions, add the students' note."""
+
+    commit = Unicode("unknown", help="The book's git commit the version is made from").tag(config=True)
+    install = Unicode("", help="The command that installs the companion package outside the book's environment").tag(
+        config=True
+    )
+
+    def preprocess(self, nb, resources):
+        name = resources.get("nbgrader", {}).get("notebook", "chapter")
+        parsed = notebook.parse(nb, f"{name}.ipynb")
+        if parsed.errors:
+            raise ValueError(f"{name}: the exercise markup is broken:\n  " + "\n  ".join(parsed.errors))
+        graded = [(e.number, e.label, parsed.points(e)) for e in parsed.graded]
+        source_sha = parsed.sha256()
+        student.lock_setup_cell(nb)
+        student.strip_book_solutions(nb)
+        label, title = _title(nb, name)
+        header = student.student_header(label, title, self.commit, graded, self.install)
+        at = 1 if nb.cells and nb.cells[0].cell_type == "markdown" else 0
+        nb.cells.insert(at, _markdown(header))
+        m = notebook.CHAPTER_STEM.match(name)
+        nb.metadata["coursework"] = {
+            "chapter": m["id"] if m else name,
+            "notebook": name,
+            "source_sha256": source_sha,
+            "commit": self.commit,
+        }
+        return nb, resources
+
+
+class ClearGradedOutputs(ClearOutput):
+    """nbgrader's ClearOutput, applied only to nbgrader cells: the derivation keeps its stored figures."""
+
+    def preprocess_cell(self, cell, resources, cell_index):
+        if cell.cell_type == "code" and notebook.nbgrader_meta(cell):
+            return super().preprocess_cell(cell, resources, cell_index)
+        return cell, resources
+
+
+class GradingExecute(Execute):
+    """nbgrader's Execute (per-cell time limit, interrupt on timeout) with its own limit for the setup cell."""
+
+    setup_timeout = Integer(300, help="Time limit (s) for the setup cell").tag(config=True)
+
+    def _get_timeout(self, cell):
+        if cell is not None and notebook.nbgrader_meta(cell).get("grade_id") == student.SETUP_ID:
+            return self.setup_timeout
+        return super()._get_timeout(cell)
+
+
+def _markdown(text):
+    import nbformat
+
+    return nbformat.v4.new_markdown_cell(text)
+
+
+def _title(nb, name: str) -> tuple[str, str]:
+    """(``III.6``, ``Uniform random rotations``) from the title cell ``# III.6 Uniform random rotations``."""
+    m = notebook.CHAPTER_STEM.match(name)
+    default = (m["id"].replace("_", ".").upper() if m else name, "")
+    for cell in nb.cells:
+        if cell.cell_type != "markdown":
+            continue
+        h = re.search(r"^#\s+(\S+)\s+(.*)$", cell.source, re.MULTILINE)
+        if h:
+            return h[1], h[2].strip()
+        return default
+    return default

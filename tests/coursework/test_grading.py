@@ -1,0 +1,203 @@
+"""Grading: reference solutions get full marks, each mutant loses its own exercise's marks, bad code cannot stop
+the grader, and the reports and gradebook say the same thing."""
+
+from __future__ import annotations
+
+import csv
+
+import nbformat
+import pytest
+
+from coursework import grade, notebook, student
+from coursework.notebook import nbgrader_meta
+
+from . import _support
+
+CHAPTERS = _support.chapters()
+IDS = [c.id for c in CHAPTERS]
+
+
+# --------------------------------------------------------------------------------------------------
+# Every chapter: the perfect student and the wrong one
+# --------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("chapter", CHAPTERS, ids=IDS)
+def test_reference_solutions_get_full_marks(class_report, chapter):
+    parsed = notebook.read(chapter.path)
+    got = class_report.by_student("reference", chapter.id)
+    assert set(got) == {e.label for e in parsed.graded}
+    for ex in parsed.graded:
+        r = got[ex.label]
+        assert (r.status, r.points) == ("passed", parsed.points(ex)), f"{ex.label}: {r.status} {r.detail}"
+        assert not r.isolated
+
+
+@pytest.mark.parametrize("chapter", CHAPTERS, ids=IDS)
+def test_each_mutant_loses_the_marks_of_its_own_exercise_only(class_report, class_plan, chapter):
+    parsed = notebook.read(chapter.path)
+    plan = class_plan[chapter.id]
+    assert plan["mutants"], "no mutants (see test_every_graded_exercise_has_a_plausible_mutant)"
+    runs = {"mutants": set(plan["mutants"])} if plan["batched"] else {f"mutant-{g}": {g} for g in plan["mutants"]}
+    for sid, mutated in runs.items():
+        got = class_report.by_student(sid, chapter.id)
+        for ex in parsed.graded:
+            r = got[ex.label]
+            broken = bool({parsed.grade_id(i) for i in ex.solution_cells} & mutated)
+            if broken:
+                assert r.points < parsed.points(ex), f"{sid}: the mutant of {ex.label} keeps all its marks"
+                assert r.status == "failed" and r.detail.startswith("AssertionError"), (
+                    f"{sid}, {ex.label}: the mutant must fail an assertion of its tests, not {r.status}: {r.detail}"
+                )
+            else:
+                assert (r.status, r.points) == ("passed", parsed.points(ex)), f"{sid} breaks {ex.label}: {r.detail}"
+
+
+def test_the_fixtures_mutants_are_graded_in_one_notebook(class_plan, class_report):
+    """The fixture's exercises are independent, so its three mutants share one notebook (one kernel)."""
+    assert class_plan["fixture_1"]["batched"]
+    got = class_report.by_student("mutants", "fixture_1")
+    # distance and sampler fail their only tests cell; the half-turn passes the first of its two cells
+    assert [got[e].points for e in ("ex-fixture-1-distance", "ex-fixture-1-uniform", "ex-fixture-1-between")] == [0, 0, 1]
+
+
+def test_reports_and_gradebook_agree(class_report, workdir):
+    from nbgrader.api import Gradebook
+
+    rows = list(csv.DictReader(open(class_report.reports_dir / "grades.csv")))
+    assert len(rows) == len(class_report.results)
+    totals = {r["student"]: r for r in csv.DictReader(open(class_report.reports_dir / "totals.csv"))}
+    for sid in ("reference", "mutants"):
+        got, mx = class_report.total(sid)
+        assert float(totals[sid]["total"]) == got and float(totals[sid]["max_points"]) == mx
+    assert float(totals["reference"]["total"]) == float(totals["reference"]["max_points"])
+    summary = (class_report.reports_dir / "summary.md").read_text()
+    assert "## fixture_1" in summary and "| reference |" in summary
+    with Gradebook(f"sqlite:///{workdir / 'grading' / 'gradebook.db'}") as gb:
+        for ch in CHAPTERS:
+            for r in class_report.by_student("reference", ch.id).values():
+                assert r.cell_scores
+                for gid, score in r.cell_scores.items():
+                    g = gb.find_grade(gid, ch.name, ch.id, "reference")
+                    assert g.auto_score == score == g.max_score
+        assert gb.find_submission("fixture_1", "mutants").score == 1.0
+
+
+# --------------------------------------------------------------------------------------------------
+# Bad code: loops, hangs, crashes, tampering, junk
+# --------------------------------------------------------------------------------------------------
+
+
+def test_an_infinite_loop_costs_only_its_exercise(robustness_report):
+    got = robustness_report.by_student("loop")
+    r = got["ex-fixture-1-distance"]
+    assert (r.status, r.points, r.isolated) == ("timed out", 0, False), "interrupted; no need to isolate"
+    assert got["ex-fixture-1-uniform"].points == 3 and got["ex-fixture-1-between"].points == 2
+
+
+def test_a_hang_in_compiled_code_and_a_crash_cost_only_their_exercises(robustness_report):
+    got = robustness_report.by_student("hangcrash")
+    assert all(r.isolated for r in got.values()), "the whole notebook failed, so each exercise ran on its own"
+    assert (got["ex-fixture-1-distance"].status, got["ex-fixture-1-distance"].points) == ("timed out", 0)
+    assert (got["ex-fixture-1-uniform"].status, got["ex-fixture-1-uniform"].points) == ("crashed", 0)
+    assert (got["ex-fixture-1-between"].status, got["ex-fixture-1-between"].points) == ("passed", 2)
+
+
+def test_tampered_tests_are_restored_and_deleted_ones_put_back(robustness_report):
+    got = robustness_report.by_student("tampered")
+    assert got["ex-fixture-1-distance"].status == "not attempted" and got["ex-fixture-1-distance"].points == 0
+    # the tests cell was emptied; nbgrader restored it (hidden tests included) and the wrong sampler fails it
+    assert got["ex-fixture-1-uniform"].status == "failed" and "fourth moment" in got["ex-fixture-1-uniform"].detail
+    assert (got["ex-fixture-1-between"].status, got["ex-fixture-1-between"].points) == ("passed", 2)
+
+
+def test_unreadable_and_stray_notebooks_are_reported(robustness_report):
+    got = robustness_report.by_student("junk")
+    assert {r.status for r in got.values()} == {"unreadable"} and sum(r.points for r in got.values()) == 0
+    assert any("junk: other.ipynb: not a notebook of the chapters being graded" in p for p in robustness_report.problems)
+    summary = (robustness_report.reports_dir / "summary.md").read_text()
+    for sid in ("loop", "hangcrash", "tampered", "junk"):
+        assert f"| {sid} |" in summary
+    assert "timed out (graded on its own)" in summary and "crashed (graded on its own)" in summary
+
+
+def test_the_grader_never_takes_long(robustness_report):
+    # loop: one limit; hangcrash: the limit plus nbclient's 4 s iopub wait, twice, plus five kernel starts
+    assert robustness_report.seconds < 240
+
+
+# --------------------------------------------------------------------------------------------------
+# Pieces, without kernels
+# --------------------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def fixture_release(released):
+    return nbformat.read(released["fixture_1"], as_version=4)
+
+
+def test_prepare_trims_to_setup_graded_and_added_cells(fixture_release):
+    nb = nbformat.v4.new_notebook(cells=list(fixture_release.cells), metadata=fixture_release.metadata)
+    added = nbformat.v4.new_code_cell("def helper():\n    return 1\n%timeit helper()\n!pip install something")
+    nb.cells.insert(10, added)
+    derivation = next(c for c in nb.cells if c.cell_type == "code" and not nbgrader_meta(c))
+    changed = nbformat.v4.new_code_cell(derivation.source + "\nprint('my experiment')")
+    nb.cells.insert(12, changed)
+    prepared = student.prepare_submission(nb, fixture_release)
+    kinds = [nbgrader_meta(c).get("grade_id", "added") for c in prepared.cells]
+    assert kinds[0] == student.SETUP_ID
+    assert kinds.count("added") == 2
+    assert "def helper():\n    return 1" in prepared.cells[kinds.index("added")].source
+    assert "%timeit" not in prepared.cells[kinds.index("added")].source and "!pip" not in prepared.cells[kinds.index("added")].source
+    assert all(c.cell_type == "code" for c in prepared.cells)
+    graded = [g for g in kinds if g not in ("added", student.SETUP_ID)]
+    assert graded == [nbgrader_meta(c)["grade_id"] for c in fixture_release.cells if nbgrader_meta(c).get("grade_id", student.SETUP_ID) != student.SETUP_ID]
+    full = student.prepare_submission(nb, fixture_release, full=True)
+    assert len(full.cells) == len(nb.cells)
+
+
+def test_prepare_puts_back_deleted_locked_cells(fixture_release):
+    nb = nbformat.v4.new_notebook(cells=[c for c in fixture_release.cells if nbgrader_meta(c).get("grade_id") not in (student.SETUP_ID, "fixture-1-uniform-tests")])
+    prepared = student.prepare_submission(nb, fixture_release)
+    ids = [nbgrader_meta(c).get("grade_id") for c in prepared.cells]
+    assert ids[0] == student.SETUP_ID
+    assert ids.index("fixture-1-uniform-tests") == ids.index("fixture-1-uniform-solution") + 1
+
+
+def test_isolate_keeps_the_setup_and_one_exercise(fixture_release):
+    parsed = notebook.read(_support.FIXTURE)
+    ids = {parsed.grade_id(i): e.label for e in parsed.graded for i in e.graded_cells}
+    prepared = student.prepare_submission(fixture_release, fixture_release)
+    prepared.cells.insert(2, nbformat.v4.new_code_cell("x = 1  # added before exercise 1's solution"))
+    one = student.isolate(prepared, ids, "ex-fixture-1-distance")
+    assert [nbgrader_meta(c).get("grade_id", "added") for c in one.cells] == [
+        student.SETUP_ID,
+        "added",
+        "fixture-1-distance-solution",
+        "fixture-1-distance-tests",
+    ]
+
+
+def test_collect_reads_the_documented_layouts(tmp_path, fixture_release):
+    ch = notebook.chapter_from_path(_support.FIXTURE)
+    other = notebook.Chapter("iv_1", tmp_path / "iv_1_other.ipynb")
+    (tmp_path / "s" / "ann").mkdir(parents=True)
+    nbformat.write(fixture_release, tmp_path / "s" / "ann" / "fixture_1_quaternion_drills.ipynb")
+    (tmp_path / "s" / "bob" / "fixture_1").mkdir(parents=True)
+    nb = nbformat.read(_support.FIXTURE, as_version=4)  # no coursework metadata: found by the folder's name
+    nbformat.write(nb, tmp_path / "s" / "bob" / "fixture_1" / "answers.ipynb")
+    (tmp_path / "s" / "bob" / "fixture_1" / "timestamp.txt").write_text("2026-01-01 10:00:00 UTC")
+    nbformat.write(fixture_release, tmp_path / "s" / "cy@uni.edu.ipynb")
+    (tmp_path / "s" / "dee").mkdir()
+    nbformat.write(fixture_release, tmp_path / "s" / "dee" / "a.ipynb")
+    nbformat.write(fixture_release, tmp_path / "s" / "dee" / "b.ipynb")
+    (tmp_path / "s" / "dee" / ".ipynb_checkpoints").mkdir()
+    nbformat.write(fixture_release, tmp_path / "s" / "dee" / ".ipynb_checkpoints" / "a-checkpoint.ipynb")
+    (tmp_path / "s" / "bad id!").mkdir()
+    subs, problems = grade.collect(tmp_path / "s", [ch, other])
+    found = {(s.student, s.chapter.id, s.how) for s in subs}
+    assert found == {("ann", "fixture_1", "metadata"), ("bob", "fixture_1", "path"), ("cy@uni.edu", "fixture_1", "metadata")}
+    bob = next(s for s in subs if s.student == "bob")
+    assert bob.timestamp is not None and bob.timestamp.name == "timestamp.txt"
+    assert any("dee: several notebooks for fixture_1" in p for p in problems)
+    assert any("bad id!" in p for p in problems)
