@@ -61,3 +61,14 @@ lock:
 
 clean:
 	rm -rf _build .pytest_cache
+
+# Coursework (book/instructors.md): student versions of chapters, and grading of students' notebooks.
+#   make assignments [CHAPTERS="iii_6 iii_8"]             -> assignments/<id>/<notebook>.ipynb (all chapters by default)
+#   make grade SUBMISSIONS=dir [CHAPTERS=…] [TIMEOUT=60] [JOBS=1] -> grading/reports/{grades.csv,totals.csv,summary.md}
+.PHONY: assignments grade
+
+assignments: $(STAMP)
+	$(BIN)/python -m coursework release $(CHAPTERS)
+
+grade: $(STAMP)
+	$(BIN)/python -m coursework grade "$(SUBMISSIONS)" $(CHAPTERS) $(if $(TIMEOUT),--timeout $(TIMEOUT)) $(if $(JOBS),--jobs $(JOBS))

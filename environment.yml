@@ -25,4 +25,5 @@ dependencies:
       - pytest-timeout>=2.3,<3
       - nbval>=0.11,<0.12
       - hypothesis>=6.100,<7
+      - nbgrader>=0.9,<0.10
       - -e .

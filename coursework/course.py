@@ -236,16 +236,22 @@ def is_current(chapter: Chapter, course_dir: pathlib.Path = DEFAULT_COURSE_DIR) 
     )
 
 
-def autograde(course_dir: pathlib.Path, assignment: str, student_id: str, *, timeout: int = DEFAULT_TIMEOUT) -> dict:
+def autograde(
+    course_dir: pathlib.Path, assignment: str, student_id: str, *, timeout: int = DEFAULT_TIMEOUT, progress=None
+) -> dict:
     """Run nbgrader ``autograde`` for one student's submission in ``course_dir/submitted/<student>/<id>/``.
 
     Returns nbgrader's result dict (``success``, ``log``, ``error``); the scores are in the course's gradebook and
-    the executed notebook in ``autograded/<student>/<id>/``.
+    the executed notebook in ``autograded/<student>/<id>/``. With ``progress`` (a path), each graded cell is also
+    written there as it completes (see :class:`coursework.preprocessors.GradingExecute`).
     """
     from nbgrader.converters import Autograde
 
     prepare_nbgrader()
     cfg = config(course_dir, timeout=timeout)
+    if progress is not None:
+        pathlib.Path(progress).write_text("")
+        cfg.GradingExecute.progress = str(progress)
     app = Autograde(coursedir=coursedir(course_dir, cfg, assignment_id=assignment, student_id=student_id), config=cfg)
     app.force = True
     app.create_student = True

@@ -131,7 +131,8 @@ def collect(submissions: pathlib.Path, chapters: list[Chapter]) -> tuple[list[Su
         for f in files:
             ch, how = _which_chapter(f, chapters, submissions)
             if ch is None:
-                problems.append(f"{sid}: {f.relative_to(submissions)}: not a notebook of the chapters being graded; skipped")
+                rel = f.relative_to(entry) if entry.is_dir() else f.name
+                problems.append(f"{sid}: {rel}: not a notebook of the chapters being graded; skipped")
                 continue
             stamp = next((d / "timestamp.txt" for d in (f.parent, entry) if entry.is_dir() and (d / "timestamp.txt").is_file()), None)
             found.setdefault((sid, ch.id), []).append(Submission(sid, ch, f, how, stamp))
@@ -309,15 +310,23 @@ def grade_submission(task: _Task) -> list[ExerciseResult]:
     with tempfile.TemporaryDirectory(prefix="coursework-") as tmp:
         root = _scratch(course_dir, sub.chapter, pathlib.Path(tmp))
         _place(root, sub, prepared)
-        result = course.autograde(root, sub.chapter.id, sub.student, timeout=task.timeout)
+        progress = root / "progress.jsonl"
+        result = course.autograde(root, sub.chapter.id, sub.student, timeout=task.timeout, progress=progress)
         executed_path = root / "autograded" / sub.student / sub.chapter.id / f"{sub.chapter.name}.ipynb"
         if result["success"] and executed_path.exists():
             keep = course_dir / "autograded" / sub.student / sub.chapter.id
             _replace_dir(executed_path.parent, keep)
             return _exercise_results(parsed, sub, nbformat.read(executed_path, 4), _scores(root, sub), task.timeout)
         whole = _failure(result, task.timeout)
+        done = _progress(progress)
         results = []
         for ex in parsed.graded:
+            if all(parsed.grade_id(i) in done for i in ex.graded_cells):
+                # graded before the notebook failed: nbgrader's own rule (utils.determine_grade) on those cells
+                cells = [done[parsed.grade_id(i)] for i in ex.graded_cells]
+                scores = {parsed.grade_id(i): _determine(done[parsed.grade_id(i)]) for i in ex.tests_cells}
+                results += _exercise_results(parsed, sub, nbformat.v4.new_notebook(cells=cells), scores, task.timeout, ex.label)
+                continue
             _place(root, sub, student.isolate(prepared, ids, ex.label))
             r = course.autograde(root, sub.chapter.id, sub.student, timeout=task.timeout)
             if r["success"] and executed_path.exists():
@@ -334,6 +343,23 @@ def grade_submission(task: _Task) -> list[ExerciseResult]:
                 continue
             res.detail += f" (the whole notebook: {whole[0]})"
         return results
+
+
+def _progress(path: pathlib.Path) -> dict:
+    """Graded cells recorded by GradingExecute before the notebook failed: grade id -> executed cell."""
+    out = {}
+    if path.exists():
+        for line in path.read_text().splitlines():
+            if line.strip():
+                cell = nbformat.from_dict(json.loads(line))
+                out[nbgrader_meta(cell).get("grade_id")] = cell
+    return out
+
+
+def _determine(cell) -> float:
+    from nbgrader.utils import determine_grade
+
+    return float(determine_grade(cell)[0] or 0.0)
 
 
 def _replace_dir(src: pathlib.Path, dest: pathlib.Path) -> None:

@@ -11,6 +11,7 @@ machine.
 
 from __future__ import annotations
 
+import json
 import re
 
 from nbgrader.preprocessors import ClearOutput, Execute, NbGraderPreprocessor
@@ -60,14 +61,27 @@ class ClearGradedOutputs(ClearOutput):
 
 
 class GradingExecute(Execute):
-    """nbgrader's Execute (per-cell time limit, interrupt on timeout) with its own limit for the setup cell."""
+    """nbgrader's Execute (per-cell time limit, interrupt on timeout) with its own limit for the setup cell.
+
+    With ``progress`` set, each graded cell is appended to that file (one JSON object a line) as soon as it has
+    run, so that when the kernel later dies or hangs and nbgrader abandons the notebook, the exercises that
+    were already graded need not be run again.
+    """
 
     setup_timeout = Integer(300, help="Time limit (s) for the setup cell").tag(config=True)
+    progress = Unicode("", help="File to append each executed graded cell to (JSON lines)").tag(config=True)
 
     def _get_timeout(self, cell):
         if cell is not None and notebook.nbgrader_meta(cell).get("grade_id") == student.SETUP_ID:
             return self.setup_timeout
         return super()._get_timeout(cell)
+
+    def preprocess_cell(self, cell, resources, index):
+        cell, resources = super().preprocess_cell(cell, resources, index)
+        if self.progress and notebook.nbgrader_meta(cell).get("grade_id"):
+            with open(self.progress, "a") as f:
+                f.write(json.dumps(cell) + "\n")
+        return cell, resources
 
 
 def _markdown(text):

@@ -70,7 +70,9 @@ def checks(source: str) -> tuple[list[str], list[str]]:
         text = None
         if isinstance(node, ast.Assert):
             if isinstance(node.msg, ast.Constant) and isinstance(node.msg.value, str):
-                text = node.msg.value
+                text = _escape(node.msg.value)
+            elif isinstance(node.msg, ast.JoinedStr):
+                text = _escape(_fstring(node.msg))
             else:
                 text = _short(ast.unparse(node.test))
         elif isinstance(node, ast.Call):
@@ -79,12 +81,39 @@ def checks(source: str) -> tuple[list[str], list[str]]:
                 text = _short(ast.unparse(node))
         if text:
             (hidden if node.lineno in hidden_lines else visible).append((node.lineno, text))
-    return [t for _, t in sorted(visible)], [t for _, t in sorted(hidden)]
+    return _unique(t for _, t in sorted(visible)), _unique(t for _, t in sorted(hidden))
+
+
+def _unique(items) -> list[str]:
+    return list(dict.fromkeys(items))
+
+
+def _fstring(node: ast.JoinedStr) -> str:
+    """An f-string message as written, e.g. ``left half, k={kk}``."""
+    parts = []
+    for v in node.values:
+        if isinstance(v, ast.Constant):
+            parts.append(str(v.value))
+        else:
+            parts.append("{" + ast.unparse(v.value) + "}")
+    return "".join(parts)
+
+
+def _escape(text: str) -> str:
+    """Plain text safe in a MyST table cell: no emphasis, math, HTML or roles by accident."""
+    text = " ".join(text.split())
+    for ch in "\\`*_[]<>$":
+        text = text.replace(ch, "\\" + ch)
+    return text
 
 
 def _short(text: str, n: int = 70) -> str:
+    """Code as an inline literal (shortened)."""
     text = " ".join(text.split())
-    return f"`{text}`" if len(text) <= n else f"`{text[: n - 1]}…`"
+    text = text if len(text) <= n else text[: n - 1] + "…"
+    fence = "``" if "`" in text else "`"
+    pad = " " if fence == "``" else ""
+    return f"{fence}{pad}{text}{pad}{fence}"
 
 
 def _cell(text: str) -> str:

@@ -315,9 +315,8 @@ def uniform_cube(key, shape=(), dtype=None) -> jax.Array:
     For float32 one 64-bit random word per point is cut into 21 + 21 + 22 bits (the third
     coordinate, which goes through a square root in both gems, gets 22); every coordinate is a
     multiple of ``2⁻²¹`` (``2⁻²²``). With a threefry key (JAX's default) the word is one
-    evaluation of the Threefry-2x32 hash of the point's index, the generator JAX itself uses,
-    computed inline so that it fuses with the rotation formulas (``jax.random.bits`` would spend
-    two hash evaluations per point and a round trip through memory); for other key types it is
+    evaluation of the Threefry-2x32 hash of the point's index (the generator JAX itself uses;
+    ``jax.random.bits`` would spend two evaluations on the two words); for other key types it is
     two words of ``jax.random.bits``. For float64 each coordinate is ``jax.random.uniform``
     (52 bits). The same key always gives the same points.
 
@@ -336,21 +335,27 @@ _ROTATIONS = ((13, 15, 26, 6), (17, 29, 16, 24))
 
 
 def _threefry2x32(k0, k1, x0, x1):
-    """The Threefry-2x32 hash with 20 rounds (Salmon et al. 2011), unrolled; uint32 in and out.
+    """The Threefry-2x32 hash with 20 rounds (Salmon et al. 2011); uint32 arrays in and out.
 
-    The same function as ``jax.extend.random.threefry_2x32`` (the hash behind JAX's default PRNG),
-    written out so that XLA fuses it with whatever consumes the bits: on CPU JAX lowers its own
-    copy to a loop that stores its state in memory after every four rounds.
+    The same function as ``jax.extend.random.threefry_2x32``, the hash behind JAX's default PRNG.
+    Like JAX's own CPU lowering it runs as a loop of five four-round blocks, which keeps XLA from
+    fusing the hash into the concatenation that assembles the output (a fused hash would be
+    re-evaluated, unvectorised, once per output component).
     """
     ks = (k0, k1, k0 ^ k1 ^ np.uint32(0x1BD11BDA))
-    x0, x1 = x0 + ks[0], x1 + ks[1]
-    for i in range(5):
-        for r in _ROTATIONS[i % 2]:
+    rot = jnp.asarray(_ROTATIONS, dtype=jnp.uint32)
+
+    def block(i, state):
+        x0, x1, ka, kb, kc = state
+        r = rot[i % 2]
+        for j in range(4):
             x0 = x0 + x1
-            x1 = (x1 << np.uint32(r)) | (x1 >> np.uint32(32 - r))
+            x1 = (x1 << r[j]) | (x1 >> (np.uint32(32) - r[j]))
             x1 = x1 ^ x0
-        x0 = x0 + ks[(i + 1) % 3]
-        x1 = x1 + ks[(i + 2) % 3] + np.uint32(i + 1)
+        # key injection: after block i add ks[(i+1) % 3] and ks[(i+2) % 3] + i + 1
+        return x0 + kb, x1 + kc + (i + 1).astype(jnp.uint32), kb, kc, ka
+
+    x0, x1, *_ = jax.lax.fori_loop(0, 5, block, (x0 + ks[0], x1 + ks[1], *ks))
     return x0, x1
 
 
@@ -384,9 +389,6 @@ def _uniform_cube(key, shape, dtype):
         k0, k1 = _threefry2x32(*words, np.uint32(0x72616E64), np.uint32(0x726F7433))
         i = jax.lax.iota(jnp.uint32, n).reshape(shape)
         hi, lo = _threefry2x32(k0, k1, jnp.zeros_like(i), i)
-        # Materialise the words: fused into the (concatenating) consumer, XLA would re-evaluate
-        # the hash once per output component.
-        hi, lo = jax.lax.optimization_barrier((hi, lo))
     u1 = hi >> 11
     u2 = ((hi & 0x7FF) << 10) | (lo >> 22)
     u3 = lo & 0x3FFFFF

@@ -16,9 +16,9 @@ With a flat box prior on θ the posterior is explored three ways:
 
 * :func:`fit_map` + :func:`laplace` — the maximum a posteriori point and the Gaussian with covariance
   ``(−∇² log p)⁻¹`` there (``jax.hessian``). Exact for a Gaussian posterior; good with many precise rays.
-* :func:`run_emcee` — the affine-invariant ensemble sampler of Goodman & Weare (2010) as implemented by
-  emcee (Foreman-Mackey et al. 2013), fed a jitted, vmapped log-posterior (``vectorize=True``), seeded so
-  that runs are reproducible. Needed when the posterior is skewed or piles up against the prior box,
+* :func:`run_emcee` / :func:`sample_posterior` — emcee's ensemble samplers (Foreman-Mackey et al. 2013:
+  the affine-invariant stretch move of Goodman & Weare 2010, or differential-evolution moves), fed a
+  jitted, vmapped log-posterior (``vectorize=True``), seeded so that runs are reproducible. Needed when the posterior is skewed or piles up against the prior box,
   e.g. a box-like body (``e → 0``) seen by few, noisy rays.
 * :func:`grid_posterior_en` — with the radii known, the posterior over ``(e, n)`` is two-dimensional and
   can be evaluated on a grid: an exact reference against which the sampler is checked.
@@ -29,8 +29,8 @@ tensor, giving the *uncertainty* of the mass and principal moments a simulator w
 Float64 is recommended (``jax.config.update("jax_enable_x64", True)`` or ``with jax.enable_x64(True)``):
 the MAP and the Hessian need it; the sampler works in float32 too.
 
-References: Barr (1992), GG III.8; Goodman & Weare (2010); Foreman-Mackey et al. (2013);
-Jaklič, Leonardis & Solina (2000), ch. 2 (superquadric recovery from range data).
+References: Barr (1992), GG III.8; Goodman & Weare (2010); Foreman-Mackey et al. (2013); ter Braak (2006);
+Nelson et al. (2014); Jaklič, Leonardis & Solina (2000), ch. 2 (superquadric recovery from range data).
 """
 
 from __future__ import annotations
@@ -485,6 +485,7 @@ def sample_posterior(
     bounds=DEFAULT_BOUNDS,
     a=None,
     init_cov=None,
+    moves="de",
 ) -> EmceeResult:
     """MCMC of the superellipsoid posterior: build the log-posterior, start the walkers, run emcee.
 
@@ -501,11 +502,21 @@ def sample_posterior(
     init_cov : array (k, k), optional
         Covariance of the initial ball (e.g. the Laplace covariance); default ``diag((1e-3 θ)²)``. Walkers
         falling outside the prior box are pulled back to ``theta_init`` plus a tiny jitter.
+    moves : "de", "stretch" or an emcee move specification
+        ``"de"`` (default): emcee's differential-evolution move (ter Braak 2006, in the form of Nelson et
+        al. 2014); on these posteriors its autocorrelation time is 2.5–4× shorter than the stretch move's
+        (5-D: τ ≈ 20 vs 50 steps). ``"stretch"``: emcee's default affine-invariant stretch move (Goodman &
+        Weare 2010). Do **not** add emcee 3.1.6's ``DESnookerMove``: its proposal divides by
+        ``sqrt(|x − z|)`` instead of ``|x − z|``, which breaks detailed balance (fixed upstream in emcee pull
+        request #531, after 3.1.6); mixed in at 20 % it makes the tails measurably too light, which the
+        grid-reference test of this module detects.
 
     Returns
     -------
     EmceeResult
     """
+    import emcee
+
     if a is not None and bounds is DEFAULT_BOUNDS:
         bounds = (DEFAULT_BOUNDS[0][3:], DEFAULT_BOUNDS[1][3:])
     k = 2 if a is not None else 5
@@ -518,8 +529,15 @@ def sample_posterior(
     bad = ~np.all((p0 > lo) & (p0 <= hi), axis=1)
     p0[bad] = theta_init + 1e-6 * rng.standard_normal((int(bad.sum()), k)) * np.maximum(np.abs(theta_init), 1e-3)
     p0 = np.clip(p0, lo + 1e-9, hi)
+    if isinstance(moves, str):
+        if moves == "de":
+            moves = emcee.moves.DEMove()
+        elif moves == "stretch":
+            moves = None
+        else:
+            raise ValueError(f"moves must be 'de', 'stretch' or an emcee move, got {moves!r}")
     f = make_log_posterior(directions, ranges, sigma, bounds, a)
-    return run_emcee(f, p0, int(rng.integers(2**31 - 1)), n_steps, n_burn)
+    return run_emcee(f, p0, int(rng.integers(2**31 - 1)), n_steps, n_burn, moves=moves)
 
 
 def posterior_mass_inertia(samples, density=1.0):

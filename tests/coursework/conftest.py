@@ -77,8 +77,8 @@ def class_report(workdir, released, class_plan) -> grade.Report:
 
 # The fixture's robustness scenarios: a solution cell source per (student, exercise word).
 LOOP = "def rotation_distance(p, q):\n    while True:\n        pass\n"
-HANG = "def rotation_distance(p, q):\n    return jax.lax.while_loop(lambda c: c == c, lambda c: c + 1, 0)\n"
-CRASH = "import os\n\ndef random_unit_quaternions(key, n):\n    os._exit(3)\n"
+HANG = "def random_unit_quaternions(key, n):\n    return jax.lax.while_loop(lambda c: c == c, lambda c: c + 1, 0)\n"
+CRASH = "import os\n\ndef rotation_between(u, v):\n    os._exit(3)\n"
 
 
 @pytest.fixture(scope="session")
@@ -91,9 +91,9 @@ def robustness_report(workdir, released) -> grade.Report:
     subs = workdir / "submissions-robust"
     # loop: an interruptible Python loop in exercise 1; a flat file named after the student.
     _write(student.substitute(rel, {**ref, "fixture-1-distance-solution": LOOP}), subs / "loop.ipynb")
-    # hangcrash: exercise 1 loops inside XLA (SIGINT cannot stop it), exercise 2 kills the kernel, exercise 3 is
-    # right; the file is renamed, so only its metadata says which chapter it answers.
-    hc = {**ref, "fixture-1-distance-solution": HANG, "fixture-1-uniform-solution": CRASH}
+    # hangcrash: exercise 1 is right, exercise 2 loops inside XLA (SIGINT cannot stop it), exercise 3 kills the
+    # kernel; the file is renamed, so only its metadata says which chapter it answers.
+    hc = {**ref, "fixture-1-uniform-solution": HANG, "fixture-1-between-solution": CRASH}
     _write(student.substitute(rel, hc), subs / "hangcrash" / "my submission (1).ipynb")
     # tampered: leaves exercise 1 alone, empties exercise 2's tests and submits a wrong sampler, deletes
     # exercise 3's first tests cell; with a timestamp.txt for nbgrader, in a chapter folder.

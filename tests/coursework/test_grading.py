@@ -97,10 +97,14 @@ def test_an_infinite_loop_costs_only_its_exercise(robustness_report):
 
 def test_a_hang_in_compiled_code_and_a_crash_cost_only_their_exercises(robustness_report):
     got = robustness_report.by_student("hangcrash")
-    assert all(r.isolated for r in got.values()), "the whole notebook failed, so each exercise ran on its own"
-    assert (got["ex-fixture-1-distance"].status, got["ex-fixture-1-distance"].points) == ("timed out", 0)
-    assert (got["ex-fixture-1-uniform"].status, got["ex-fixture-1-uniform"].points) == ("crashed", 0)
-    assert (got["ex-fixture-1-between"].status, got["ex-fixture-1-between"].points) == ("passed", 2)
+    # exercise 1 was graded before the kernel hung in exercise 2: its result is kept, not re-run
+    assert (got["ex-fixture-1-distance"].status, got["ex-fixture-1-distance"].points) == ("passed", 2)
+    assert not got["ex-fixture-1-distance"].isolated
+    # the rest ran again, each on its own, in a fresh kernel
+    assert (got["ex-fixture-1-uniform"].status, got["ex-fixture-1-uniform"].points) == ("timed out", 0)
+    assert (got["ex-fixture-1-between"].status, got["ex-fixture-1-between"].points) == ("crashed", 0)
+    assert got["ex-fixture-1-uniform"].isolated and got["ex-fixture-1-between"].isolated
+    assert "the whole notebook: timed out" in got["ex-fixture-1-uniform"].detail
 
 
 def test_tampered_tests_are_restored_and_deleted_ones_put_back(robustness_report):
@@ -114,7 +118,7 @@ def test_tampered_tests_are_restored_and_deleted_ones_put_back(robustness_report
 def test_unreadable_and_stray_notebooks_are_reported(robustness_report):
     got = robustness_report.by_student("junk")
     assert {r.status for r in got.values()} == {"unreadable"} and sum(r.points for r in got.values()) == 0
-    assert any("junk: other.ipynb: not a notebook of the chapters being graded" in p for p in robustness_report.problems)
+    assert "junk: other.ipynb: not a notebook of the chapters being graded; skipped" in robustness_report.problems
     summary = (robustness_report.reports_dir / "summary.md").read_text()
     for sid in ("loop", "hangcrash", "tampered", "junk"):
         assert f"| {sid} |" in summary
@@ -168,7 +172,7 @@ def test_isolate_keeps_the_setup_and_one_exercise(fixture_release):
     parsed = notebook.read(_support.FIXTURE)
     ids = {parsed.grade_id(i): e.label for e in parsed.graded for i in e.graded_cells}
     prepared = student.prepare_submission(fixture_release, fixture_release)
-    prepared.cells.insert(2, nbformat.v4.new_code_cell("x = 1  # added before exercise 1's solution"))
+    prepared.cells.insert(1, nbformat.v4.new_code_cell("x = 1  # added before exercise 1's solution"))
     one = student.isolate(prepared, ids, "ex-fixture-1-distance")
     assert [nbgrader_meta(c).get("grade_id", "added") for c in one.cells] == [
         student.SETUP_ID,

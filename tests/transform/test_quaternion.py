@@ -92,18 +92,21 @@ def _ref_spin_slerp(A, B, t, k):
     return (np.sin(th - t * phi) * A + np.sin(t * phi) * B) / np.sin(th)
 
 
-def _check_second_derivatives(f, x, h=1e-5, tol=1e-6):
-    """Hessian of the scalar f at x (jax.hessian) against central differences of its gradient.
+def _check_second_derivatives(f, x, h=1e-5, tol=1e-6, n_dirs=3, seed=0):
+    """Second directional derivatives of f at x (forward over forward) against central differences.
 
-    Cheaper than check_grads(order=2): two compilations (grad, hessian) instead of one per evaluation.
+    Along a few random directions u: d²/de² f(x + e u) from nested jax.jvp, compared with the
+    central difference of the first directional derivative. Far cheaper to compile than
+    check_grads(order=2) or a full jax.hessian of a long program.
     """
     x = jnp.asarray(x)
-    H = np.asarray(jax.jit(jax.hessian(f))(x)).reshape(x.size, x.size)
-    g = jax.jit(jax.grad(f))
-    E = np.eye(x.size).reshape((x.size,) + x.shape)
-    fd = np.stack([(np.asarray(g(x + h * e)) - np.asarray(g(x - h * e))).ravel() / (2 * h) for e in E])
-    np.testing.assert_allclose(H, fd.T, atol=tol * max(1.0, np.max(np.abs(H))))
-    return H
+    d1 = jax.jit(lambda y, u: jax.jvp(f, (y,), (u,))[1])
+    d2 = jax.jit(lambda y, u: jax.jvp(lambda z: jax.jvp(f, (z,), (u,))[1], (y,), (u,))[1])
+    for u in np.random.default_rng(seed).normal(size=(n_dirs,) + x.shape):
+        u = jnp.asarray(u, x.dtype)
+        fd = (np.asarray(d1(x + h * u, u)) - np.asarray(d1(x - h * u, u))) / (2 * h)
+        ad = np.asarray(d2(x, u))
+        np.testing.assert_allclose(ad, fd, atol=tol * max(1.0, float(np.max(np.abs(ad)))))
 
 
 # ==========================================================================================================
@@ -266,30 +269,31 @@ def test_normalize_dot_canonical(x64):
 
 
 def test_algebra_gradients(x64):
-    """check_grads (analytic vs finite differences) on batches, so each check compiles once."""
+    """check_grads (analytic vs finite differences) of every differentiable function, in one jitted batch."""
     rng = np.random.default_rng(10)
     p, q = jnp.asarray(rng.normal(size=(3, 4))), jnp.asarray(rng.normal(size=(3, 4)))
     v = jnp.asarray(rng.normal(size=(3, 3)))
     R = jnp.asarray(_R(_unit(rng, 3)).as_matrix())
-    check_grads(jq.multiply, (p, q), order=1, modes=["fwd", "rev"])
-    check_grads(jq.to_matrix, (q,), order=1, modes=["rev"])
-    check_grads(jq.rotate, (jq.normalize(q), v), order=1, modes=["rev"])
-    check_grads(jq.from_matrix, (R,), order=1, modes=["rev"])
-    check_grads(jq.rotation_angle, (q,), order=1, modes=["rev"])
-    check_grads(lambda t: jq.power(jq.normalize(q), t), (jnp.array([0.37, -0.4, 1.3]),), order=1, modes=["fwd", "rev"])
-    # exp and log, at generic points and at their removable singularities (v = 0), to second order:
-    # cos|v|, sin|v|/|v| and atan2(|v|, w)/|v| are evaluated as functions of |v|², so even the
-    # Hessian is right at v = 0 (with sinc(safe_norm(v)) it would come out as 0 there)
+    t = jnp.array([0.37, -0.4, 1.3])
+    # exp and log also at their removable singularities: v = 0 (and w > 0 for log)
     q0 = jnp.concatenate([q, jnp.zeros((1, 4)), jnp.array([[0.7, 0.0, 0.0, 0.0]])])
-    check_grads(jq.exp, (q0,), order=1, modes=["fwd", "rev"])
-    check_grads(jq.log, (q0[jnp.array([0, 1, 2, 4])],), order=1, modes=["fwd", "rev"])
+    qlog = q0[jnp.array([0, 1, 2, 4])]
+
+    def everything(p, q, v, R, t, q0, qlog):
+        u = quat.normalize(q)
+        return (
+            quat.multiply(p, q), quat.to_matrix(q), quat.rotate(u, v), quat.from_matrix(R),
+            quat.rotation_angle(q), quat.power(u, t), quat.exp(q0), quat.log(qlog),
+        )
+
+    check_grads(jax.jit(everything), (p, q, v, R, t, q0, qlog), order=1, modes=["rev"])
+    # second order for exp and log: cos|v|, sin|v|/|v| and atan2(|v|, w)/|v| are evaluated as
+    # functions of |v|², so even the Hessian is right at v = 0 (with sinc(safe_norm(v)) it is 0 there)
     wts = jnp.array([0.3, -1.1, 0.7, 2.0])
-    for x in (q0[0], q0[3], q0[4]):
-        _check_second_derivatives(lambda y: jnp.sum(quat.exp(y) * wts), x)
-    for x in (q0[0], q0[4]):
-        _check_second_derivatives(lambda y: jnp.sum(quat.log(y) * wts), x)
-    H = _check_second_derivatives(lambda y: quat.exp(y)[0], jnp.zeros(4))  # cos|v| e^w at 0
-    np.testing.assert_allclose(H, np.diag([1.0, -1.0, -1.0, -1.0]), atol=1e-9)
+    pts = jnp.stack([q0[0], q0[3], q0[4]])  # generic, v = 0 with w = 0 (exp), v = 0 with w > 0
+    _check_second_derivatives(lambda y: jnp.sum(quat.exp(y) * wts) + jnp.sum(quat.log(y[jnp.array([0, 2])]) * wts), pts)
+    H = np.asarray(jax.hessian(lambda y: quat.exp(y)[0])(jnp.zeros(4)))  # e^w cos|v| at 0
+    np.testing.assert_allclose(H, np.diag([1.0, -1.0, -1.0, -1.0]), atol=1e-12)
 
 
 def test_algebra_jit_vmap(x64):
@@ -535,11 +539,10 @@ def test_degenerate_k0_gradients_are_the_true_ones(x64):
     """For k = 0 the path is smooth through A = B: derivatives there match finite differences."""
     rng = np.random.default_rng(29)
     A = jnp.asarray(_unit(rng, 1)[0])
-    wts = jnp.array([0.3, -1.1, 0.7, 2.0])
-    check_grads(jax.jit(lambda b: quat.slerp(A, b, 0.3)), (A,), order=1, modes=["fwd", "rev"], eps=1e-6)
-    check_grads(jax.jit(lambda a: quat.slerp(a, A, 0.8)), (A,), order=1, modes=["rev"], eps=1e-6)
-    check_grads(jax.jit(lambda b: quat.angular_velocity(A, b)), (A,), order=1, modes=["rev"], eps=1e-6)
+    f = jax.jit(lambda a, b: (quat.slerp(A, b, 0.3), quat.slerp(a, A, 0.8), quat.angular_velocity(a, b)))
+    check_grads(f, (A, A), order=1, modes=["rev"], eps=1e-6)
     # second order too (the even functions of θ are evaluated from θ²)
+    wts = jnp.array([0.3, -1.1, 0.7, 2.0])
     _check_second_derivatives(lambda b: jnp.sum(quat.slerp(A, b, 0.3) * wts), A, h=1e-4)
     # d/dB at B = A is t times the projection orthogonal to A (a first-order rotation of B)
     J = jax.jacobian(lambda b: jq.slerp(A, b, 0.3))(A)
@@ -676,14 +679,12 @@ def test_slerp_dtypes_jit_vmap(dtype):
 
 
 def test_slerp_gradients(x64):
-    """check_grads in q0, q1 and t, for k = -1, 0, 2 at once (a batch of three pairs), both sides of t = 1/2."""
+    """check_grads in q0, q1 and t for k = -1, 0, 2 at once (a batch of pairs), both sides of t = 1/2."""
     rng = np.random.default_rng(34)
     A, B = jnp.asarray(_unit(rng, 3)), jnp.asarray(_unit(rng, 3))
     ks = jnp.array([-1, 0, 2])
-    f = jax.jit(lambda a, b, s: quat.slerp(a, b, s, ks))
+    f = jax.jit(lambda a, b, s: (quat.slerp(a, b, s, ks), quat.slerp_exp(a, b, 1.0 - s, ks), quat.angular_velocity(a, b, ks)))
     check_grads(f, (A, B, jnp.array([0.3, 0.7, 1.2])), order=1, modes=["fwd", "rev"])
-    check_grads(jax.jit(lambda a, b: quat.angular_velocity(a, b, ks)), (A, B), order=1, modes=["rev"])
-    check_grads(jax.jit(lambda a, b, s: quat.slerp_exp(a, b, s, ks)), (A, B, jnp.array([0.4, 0.9, 0.1])), order=1, modes=["rev"])
     wts = jnp.array([0.3, -1.1, 0.7, 2.0])
     x = jnp.concatenate([A[2], B[2], jnp.array([0.7])])
     _check_second_derivatives(lambda y: jnp.sum(quat.slerp(y[:4], y[4:8], y[8], 2) * wts), x, h=1e-4)

@@ -10,6 +10,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from jax.test_util import check_grads
 from scipy import stats
 
 from gems.transform import superquadric as sq
@@ -17,7 +18,6 @@ from gems.transform import superquadric_fit as sf
 
 TRUTH = np.array([1.0, 0.8, 0.6, 0.7, 1.2])  # (a1, a2, a3, e, n), the notes' near-Gaussian example
 N_RAYS, SIGMA = 200, 0.01
-Z_MC = 3.9  # two-sided α = 1e-4 per comparison; ≤ 6 comparisons per test keeps α ≤ 1e-3 per test
 
 
 def _naive_radius(theta, d):
@@ -26,6 +26,26 @@ def _naive_radius(theta, d):
     x, y, z = (np.abs(d / np.linalg.norm(d, axis=-1, keepdims=True)) / a).T
     F = (x ** (2 / e) + y ** (2 / e)) ** (e / n) + z ** (2 / n)
     return F ** (-n / 2)
+
+
+def _batch_means(res, stat, n_batches):
+    """``stat`` of the pooled post-burn-in samples and its Monte Carlo standard error by batch means.
+
+    The kept chain ``(T, W, k)`` is cut into ``n_batches`` consecutive time blocks (each ≫ τ steps), ``stat``
+    is evaluated on each block with all walkers pooled, and SE = sd(block values) / √B. Unlike ``S / τ``,
+    this also accounts for the correlation *between* walkers that ensemble moves create. The standardised
+    error then follows Student's t with B − 1 degrees of freedom.
+    """
+    kept = res.chain[res.n_burn :]
+    T = (kept.shape[0] // n_batches) * n_batches
+    blocks = kept[:T].reshape(n_batches, T // n_batches, -1, kept.shape[-1])
+    vals = np.array([stat(b.reshape(-1, kept.shape[-1])) for b in blocks])
+    return stat(kept.reshape(-1, kept.shape[-1])), vals.std(axis=0, ddof=1) / np.sqrt(n_batches)
+
+
+def _t_crit(n_comparisons, n_batches, alpha=1e-3):
+    """Two-sided Student-t threshold with a Bonferroni split of α over the comparisons of one test."""
+    return stats.t.ppf(1 - alpha / (2 * n_comparisons), n_batches - 1)
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -77,13 +97,12 @@ def test_log_posterior_values_prior_box_and_gradients(x64):
     np.testing.assert_allclose(lp, expect, rtol=1e-12)
     outside = np.array([TRUTH * [1, 1, 1, 0, 1], TRUTH * [1, 1, 1, 1, 3], TRUTH * [-1, 1, 1, 1, 1]])
     assert np.all(np.asarray(sf.log_posterior(outside, d, r, 0.02)) == -np.inf)
-    g = jax.grad(lambda t: sf.log_posterior(t, d, r, 0.02))(jnp.asarray(TRUTH))
-    assert np.all(np.isfinite(np.asarray(g)))
-    g_out = jax.grad(lambda t: sf.log_posterior(t, d, r, 0.02))(jnp.asarray(outside[1]))
-    assert np.all(np.isfinite(np.asarray(g_out)))  # no NaN leaks out of the clipped branch
-    from jax.test_util import check_grads
-
-    check_grads(lambda t: sf.log_posterior(t, d, r, 0.02), (jnp.asarray(TRUTH),), order=1, modes=("rev",))
+    lp_fn = jax.jit(lambda t: sf.log_posterior(t, d, r, 0.02))
+    grad_fn = jax.jit(jax.grad(lp_fn))
+    assert np.all(np.isfinite(np.asarray(grad_fn(jnp.asarray(TRUTH)))))
+    for th in outside:  # no NaN leaks out of the clipped branch
+        assert np.all(np.isfinite(np.asarray(grad_fn(jnp.asarray(th)))))
+    check_grads(lp_fn, (jnp.asarray(TRUTH),), order=1, modes=("rev",))
     # The emcee wrapper is the same function, vmapped.
     f = sf.make_log_posterior(d, r, 0.02)
     np.testing.assert_allclose(f(np.vstack([TRUTH, outside])), np.concatenate([[lp], [-np.inf] * 3]))
@@ -99,7 +118,7 @@ def gaussian_regime():
         d, r = sf.simulate_scan(jax.random.key(0), N_RAYS, jnp.asarray(TRUTH), SIGMA)
         theta_map = sf.fit_map(d, r, SIGMA, TRUTH * 1.05)
         _, cov = sf.laplace(theta_map, d, r, SIGMA)
-        res = sf.sample_posterior(d, r, SIGMA, theta_map, seed=1, n_walkers=32, n_steps=3000, n_burn=500,
+        res = sf.sample_posterior(d, r, SIGMA, theta_map, seed=1, n_walkers=32, n_steps=1500, n_burn=300,
                                   init_cov=cov)
         return dict(d=d, r=r, theta_map=np.asarray(theta_map), cov=np.asarray(cov), res=res)
 
@@ -115,44 +134,44 @@ def test_map_is_a_stationary_point_and_laplace_is_a_covariance(gaussian_regime, 
     assert 0.007 < sd[3] < 0.017 and 0.006 < sd[4] < 0.015
 
 
-def test_emcee_agrees_with_laplace_in_the_near_gaussian_regime(gaussian_regime):
+def test_emcee_agrees_with_laplace_in_the_near_gaussian_regime(gaussian_regime, x64):
     """Posterior means and sds from emcee match the Laplace Gaussian within Monte Carlo error.
 
-    MC standard errors: mean ± sd/√n_eff, sd ± sd/√(2 n_eff). The Laplace approximation's own error here is
-    O(sd²) relative (N = 200 precise rays), far below the MC error, so no extra slack is added.
+    MC standard errors by batch means (24 blocks of 50 steps, τ ≈ 20); 10 comparisons at a Bonferroni-split
+    α = 1e-3. The Laplace approximation's own error here is O(sd) relative to sd (N = 200 precise rays,
+    sd(e) ≈ 0.01), below the MC resolution, so no extra slack is added.
     """
     g = gaussian_regime
     res, mu, sd = g["res"], g["theta_map"], np.sqrt(np.diag(g["cov"]))
-    n_eff = res.n_eff
+    B = 24
+    m, se_m = _batch_means(res, lambda x: x.mean(0), B)
+    s, se_s = _batch_means(res, lambda x: x.std(0), B)
+    t = _t_crit(10, B)
 
     def agree(mu_ref, sd_ref):
-        m, s = res.samples.mean(0), res.samples.std(0)
-        ok_mean = np.abs(m - mu_ref) < Z_MC * sd_ref / np.sqrt(n_eff)
-        ok_sd = np.abs(s / sd_ref - 1) < Z_MC / np.sqrt(2 * n_eff)
-        return ok_mean & ok_sd
+        return np.concatenate([np.abs(m - mu_ref) < t * se_m, np.abs(s - sd_ref) < t * se_s])
 
-    assert np.all(agree(mu, sd)), (res.samples.mean(0) - mu) / sd
-    # Correlations too (the e–n correlation is the interesting one), |Δρ| < 4 (1 − ρ²)/√n_eff.
+    assert np.all(agree(mu, sd)), ((m - mu) / se_m, (s - sd) / se_s)
+    # Correlations too (the e–n correlation is the interesting one).
     corr_l = g["cov"] / np.outer(sd, sd)
-    corr_e = np.corrcoef(res.samples.T)
-    assert np.all(np.abs(corr_e - corr_l) < 4 * (1 - corr_l**2) / np.sqrt(n_eff.min()) + 1e-12)
+    c, se_c = _batch_means(res, lambda x: np.corrcoef(x.T)[np.triu_indices(5, 1)], B)
+    assert np.all(np.abs(c - corr_l[np.triu_indices(5, 1)]) < _t_crit(10, B) * se_c)
     # Negative control: the same check rejects a Laplace approximation built with σ 25 % too large.
     _, cov_wrong = sf.laplace(jnp.asarray(mu), g["d"], g["r"], 1.25 * SIGMA)
     assert not np.all(agree(mu, np.sqrt(np.diag(np.asarray(cov_wrong)))))
 
 
-def test_autocorrelation_time_and_acceptance(gaussian_regime):
+def test_autocorrelation_time_and_acceptance(gaussian_regime, x64):
     res = gaussian_regime["res"]
     kept = res.chain.shape[0] - res.n_burn
     assert kept > 50 * np.max(res.tau), (kept, res.tau)  # emcee's own reliability criterion
     assert 0.2 < res.acceptance.mean() < 0.7
     assert np.all(res.n_eff > 1000)
     # Reproducible: the same seed gives the same chain, bit for bit (checked on a short rerun).
-    with jax.enable_x64(True):
-        g = gaussian_regime
-        a = sf.sample_posterior(g["d"], g["r"], SIGMA, g["theta_map"], seed=1, n_steps=30, n_burn=10, init_cov=g["cov"])
-        b = sf.sample_posterior(g["d"], g["r"], SIGMA, g["theta_map"], seed=1, n_steps=30, n_burn=10, init_cov=g["cov"])
-        c = sf.sample_posterior(g["d"], g["r"], SIGMA, g["theta_map"], seed=2, n_steps=30, n_burn=10, init_cov=g["cov"])
+    g = gaussian_regime
+    a = sf.sample_posterior(g["d"], g["r"], SIGMA, g["theta_map"], seed=1, n_steps=30, n_burn=10, init_cov=g["cov"])
+    b = sf.sample_posterior(g["d"], g["r"], SIGMA, g["theta_map"], seed=1, n_steps=30, n_burn=10, init_cov=g["cov"])
+    c = sf.sample_posterior(g["d"], g["r"], SIGMA, g["theta_map"], seed=2, n_steps=30, n_burn=10, init_cov=g["cov"])
     np.testing.assert_array_equal(a.chain, b.chain)
     assert not np.array_equal(a.chain, c.chain)
     np.testing.assert_array_equal(a.chain, res.chain[:30])  # and it is the start of the long run
@@ -182,46 +201,43 @@ def test_truth_inside_95_percent_intervals_and_posterior_mass_inertia(gaussian_r
 # Known radii: the exact 2-D grid reference
 
 
-def _quantile_se(samples, q, grid, marginal, tau):
-    """MC standard error of sample quantiles: √(p(1−p)/n_eff) / f(q_p)."""
-    n_eff = samples.size / tau
-    p = np.array([0.05, 0.5, 0.95])
-    f = np.interp(q, grid, marginal)
-    return np.sqrt(p * (1 - p) / n_eff) / f
-
-
 def test_emcee_marginal_quantiles_match_the_grid_posterior(x64):
     """With a known, the (e, n) posterior is 2-D: a 400² grid is exact; emcee's 5/50/95 % quantiles of each
-    marginal must agree within Z_MC Monte Carlo standard errors. A harder, non-Gaussian case: 40 rays,
-    σ = 0.03, a box-like truth (e = 0.25)."""
+    marginal must agree with it within Monte Carlo error (batch means, 34 blocks of 50 steps, τ ≈ 8; 6
+    comparisons at α = 1e-3). A harder, non-Gaussian case: 40 rays, σ = 0.03, a box-like truth (e = 0.25)."""
     a = TRUTH[:3]
     truth_en = np.array([0.25, 1.0])
     bounds = (np.zeros(2), np.array([2.5, 2.5]))
     d, r = sf.simulate_scan(jax.random.key(7), 40, jnp.asarray(np.concatenate([a, truth_en])), 0.03)
     theta_map = sf.fit_map(d, r, 0.03, [0.5, 1.0], bounds, a=a)
-    res = sf.sample_posterior(d, r, 0.03, theta_map, seed=3, n_walkers=16, n_steps=3000, n_burn=300,
+    res = sf.sample_posterior(d, r, 0.03, theta_map, seed=3, n_walkers=16, n_steps=2000, n_burn=300,
                               bounds=bounds, a=a, init_cov=np.diag([0.05, 0.05]) ** 2)
     assert res.chain.shape[0] - res.n_burn > 50 * res.tau.max()
     e_grid = np.linspace(0.0025, 1.0, 400)  # midpoints of 400 cells covering (0, 1]
     n_grid = np.linspace(0.5, 1.6, 400)
     assert res.samples[:, 1].min() > 0.5 and res.samples[:, 1].max() < 1.6  # the grid covers the posterior
+    probs = [0.05, 0.5, 0.95]
+    B = 34
+    q_mc, se = _batch_means(res, lambda x: np.quantile(x, probs, axis=0), B)  # (3, 2) each
+    t = _t_crit(6, B)
 
     def check(sigma_grid):
         dens = sf.grid_posterior_en(a, d, r, sigma_grid, e_grid, n_grid, bounds)
         me, mn = sf.grid_marginals(dens, e_grid, n_grid)
-        ok = []
-        for j, (grid, marg) in enumerate(((e_grid, me), (n_grid, mn))):
-            q_grid = sf.marginal_quantiles(grid, marg, [0.05, 0.5, 0.95])
-            q_mc = np.quantile(res.samples[:, j], [0.05, 0.5, 0.95])
-            se = _quantile_se(res.samples[:, j], q_grid, grid, np.asarray(marg), res.tau[j])
-            ok.append(np.abs(q_mc - q_grid) < Z_MC * se)
-        return np.concatenate(ok), dens
+        q_grid = np.stack([sf.marginal_quantiles(e_grid, me, probs), sf.marginal_quantiles(n_grid, mn, probs)], 1)
+        return np.abs(q_mc - q_grid) < t * se, dens
 
     ok, dens = check(0.03)
     assert np.all(ok)
-    # The posterior really is non-Gaussian here (so the check is not a Laplace check in disguise):
-    # the e-marginal is skewed to the right, away from the e = 0 boundary.
-    assert stats.skew(res.samples[:, 0]) > 0.3
+    # The posterior really is non-Gaussian here (so the check is not a Laplace check in disguise): the
+    # exact e-marginal is skewed to the right, away from the e = 0 boundary (skewness > 0.15), and emcee
+    # reproduces the skewness.
+    me = np.asarray(sf.grid_marginals(dens, e_grid, n_grid)[0]) * (e_grid[1] - e_grid[0])
+    mean = np.sum(me * e_grid)
+    sd = np.sqrt(np.sum(me * (e_grid - mean) ** 2))
+    skew_grid = np.sum(me * (e_grid - mean) ** 3) / sd**3
+    assert skew_grid > 0.15
+    assert abs(stats.skew(res.samples[:, 0]) - skew_grid) < 0.1
     # Negative control: the grid posterior of a mis-specified model (σ 30 % too large) is rejected.
     ok_wrong, _ = check(1.3 * 0.03)
     assert not np.all(ok_wrong)

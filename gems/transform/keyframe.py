@@ -1,0 +1,496 @@
+"""Keyframing affine transformations: interpolate the parts of a matrix, not its entries (GG III.5).
+
+Dana's gem (GG III.5, pp. 121–123) is a short list of rules for moving an object smoothly between key
+transformations ``M_0, M_1, …`` given as matrices:
+
+1. Do not interpolate matrix entries. Take each key apart into parameters that can be interpolated
+   one by one (Thomas's *unmatrix*, Graphics Gems II pp. 320–323; here GG III.3's
+   :func:`gems.transform.affine_decomposition.decompose_affine`, which returns the same scale, shear
+   and translation, and the rotation as a quaternion), interpolate those, and put the matrix back
+   together.
+2. Interpolate scale factors in log space: halfway between 0.5 and 2 is 1, not 1.25.
+3. Take rotations the short way, and relative to the object's own frame: express each segment as
+   the motion *relative to its first key*, ``D = M_i⁻¹ M_(i+1)``, interpolate from the identity to
+   ``D``, and apply the result after ``M_i``.
+4. Interpolate scale, shear and rotation linearly (per segment), translation with a spline, and, for
+   constant speed, reparameterise the spline by arc length.
+
+This module is a working keyframe interpolator built on those rules, with the naive alternatives
+kept as options so that their failures can be shown:
+
+* :func:`interpolate`: key times and ``4 × 4`` key matrices in, matrices at any batch of times out.
+  Rotation by slerp (GG III.1's :func:`gems.transform.quaternion.slerp`) or by Euler-angle lerp
+  (Thomas's angles, the unmatrix way); scale in log space or linearly; translation linearly, by a
+  Catmull–Rom (cardinal) spline or a natural cubic spline, optionally at constant speed; absolute or
+  relative (the gem's three-step recipe).
+* The pieces: :func:`lerp`, :func:`lerp_log`, :func:`wrap_angle`, :func:`shortest_angle_delta`,
+  :func:`euler_from_matrix`, :func:`matrix_from_euler`, :func:`spline_tangents`, :func:`spline`,
+  :func:`segment_lengths`.
+
+Conventions: column vectors, ``x_new = M @ x``; a key is ``M = T R N S`` (scale first, then the
+local shear ``N``, the rotation and the translation), as in
+:class:`gems.transform.affine_decomposition.AffineFactors`. Euler angles are Thomas's
+``(rx, ry, rz)`` with ``R = Rz(rz) Ry(ry) Rx(rx)`` (rotate about x first). Angles in radians.
+
+References: Dana, GG III.5 (1992); Thomas, "Decomposing a matrix into simple transformations",
+Graphics Gems II (1991); Shoemake & Duff, "Matrix animation and polar decomposition", GI '92;
+Shoemake, "Animating rotation with quaternion curves", SIGGRAPH '85.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from gems._validate import as_float, check_trailing_shape, check_values, is_concrete
+from gems.safe_math import safe_div, safe_norm
+from gems.transform import quaternion as quat
+from gems.transform.affine_decomposition import compose_linear, decompose_affine, decompose_linear
+
+__all__ = [
+    "TRANSLATIONS",
+    "ROTATIONS",
+    "SCALES",
+    "lerp",
+    "lerp_log",
+    "wrap_angle",
+    "shortest_angle_delta",
+    "euler_from_matrix",
+    "matrix_from_euler",
+    "spline_tangents",
+    "spline",
+    "segment_lengths",
+    "interpolate",
+]
+
+TRANSLATIONS = ("linear", "catmull_rom", "natural")
+ROTATIONS = ("slerp", "euler")
+SCALES = ("log", "linear")
+
+_GL_NODES, _GL_WEIGHTS = (np.asarray(a) for a in np.polynomial.legendre.leggauss(8))
+_SUBINTERVALS = 16
+_NEWTON_STEPS = 4
+
+
+# ---------------------------------------------------------------------------------------------
+# scalar rules
+
+
+def lerp(a, b, t) -> jax.Array:
+    """Linear interpolation ``a + t (b - a)``; ``t`` broadcasts against ``a`` and ``b`` (add axes as needed)."""
+    a, b, t = as_float(a, "a"), as_float(b, "b"), as_float(t, "t")
+    return a + t * (b - a)
+
+
+def lerp_log(s0, s1, t) -> jax.Array:
+    """Interpolate positive scale factors in log space: ``exp((1 - t) ln s0 + t ln s1) = s0^(1-t) s1^t``.
+
+    GG III.5, p. 121: halfway from 0.5 to 2 this gives 1 (a linear blend gives 1.25). Equal ratios
+    take equal times, so a zoom looks uniform. ``s0``, ``s1`` must be positive: called eagerly a
+    non-positive value raises ``ValueError``; under ``jit`` it gives NaN (or 0 for a zero scale).
+    """
+    s0, s1, t = as_float(s0, "s0"), as_float(s1, "s1"), as_float(t, "t")
+    for name, s in (("s0", s0), ("s1", s1)):
+        check_values(lambda a: a > 0, s, f"{name} must be positive for log-space interpolation")
+    return jnp.exp(jnp.log(s0) + t * (jnp.log(s1) - jnp.log(s0)))
+
+
+def wrap_angle(a) -> jax.Array:
+    """Angle(s) reduced to ``[-π, π)`` (radians)."""
+    a = as_float(a, "a")
+    return a - 2 * jnp.pi * jnp.floor((a + jnp.pi) / (2 * jnp.pi))
+
+
+def shortest_angle_delta(a0, a1) -> jax.Array:
+    """The signed turn of least magnitude from angle ``a0`` to ``a1``, in ``[-π, π)`` (radians).
+
+    GG III.5, p. 122: from 10° to 350° it is -20°, not +340°.
+    """
+    return wrap_angle(as_float(a1, "a1") - as_float(a0, "a0"))
+
+
+# ---------------------------------------------------------------------------------------------
+# Thomas's Euler angles
+
+
+def euler_from_matrix(R) -> jax.Array:
+    """Thomas's unmatrix angles ``(rx, ry, rz)`` of a rotation matrix, ``(..., 3, 3) -> (..., 3)``.
+
+    ``R = Rz(rz) @ Ry(ry) @ Rx(rx)`` (column vectors: rotate about x first, then y, then z), with
+    ``ry`` in ``[-π/2, π/2]`` and ``rx``, ``rz`` in ``(-π, π]``.
+
+    Notes
+    -----
+    ``ry = atan2(-R20, hypot(R00, R10))`` (accurate near ±π/2, where unmatrix's ``asin`` loses half
+    its digits), ``rx = atan2(R21, R22)``, ``rz = atan2(R10, R00)``. At gimbal lock
+    (``hypot(R00, R10) <= 16 eps``) only ``rx - rz`` or ``rx + rz`` is defined; the result then
+    has ``rz = 0`` and ``rx = atan2(-R12, R11)``. (unmatrix.c's own branch for that case,
+    ``atan2(-row[2].x, row[1].y)``, uses the wrong entry; it is unreachable in double precision
+    anyway, since ``cos(asin(±1)) ≈ 6e-17`` is not 0.)
+    """
+    R = as_float(R, "R")
+    check_trailing_shape(R, (3, 3), "R")
+    c = jnp.hypot(R[..., 0, 0], R[..., 1, 0])
+    ry = jnp.arctan2(-R[..., 2, 0], c)
+    lock = c <= 16 * jnp.finfo(R.dtype).eps
+    rx = jnp.where(lock, jnp.arctan2(-R[..., 1, 2], R[..., 1, 1]), jnp.arctan2(R[..., 2, 1], R[..., 2, 2]))
+    rz = jnp.where(lock, jnp.zeros_like(c), jnp.arctan2(R[..., 1, 0], R[..., 0, 0]))
+    return jnp.stack([rx, ry, rz], axis=-1)
+
+
+def matrix_from_euler(angles) -> jax.Array:
+    """``Rz(rz) @ Ry(ry) @ Rx(rx)`` from ``angles = (rx, ry, rz)`` (radians), ``(..., 3) -> (..., 3, 3)``."""
+    a = as_float(angles, "angles")
+    check_trailing_shape(a, (3,), "angles")
+    cx, cy, cz = jnp.cos(a[..., 0]), jnp.cos(a[..., 1]), jnp.cos(a[..., 2])
+    sx, sy, sz = jnp.sin(a[..., 0]), jnp.sin(a[..., 1]), jnp.sin(a[..., 2])
+    rows = [
+        [cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx],
+        [sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx],
+        [-sy, cy * sx, cy * cx],
+    ]
+    return jnp.stack([jnp.stack(r, axis=-1) for r in rows], axis=-2)
+
+
+# ---------------------------------------------------------------------------------------------
+# translation splines (piecewise cubic Hermite)
+
+
+def _times(times) -> jax.Array:
+    times = as_float(times, "times")
+    if times.ndim != 1 or times.shape[0] < 2:
+        raise ValueError(f"times must have shape (K,) with K >= 2 keys, got {tuple(times.shape)}")
+    if is_concrete(times):
+        d = np.diff(np.asarray(times))
+        if not np.all(d > 0):
+            raise ValueError("times must be strictly increasing")
+    return times
+
+
+def _check_kind(kind):
+    if kind not in TRANSLATIONS:
+        raise ValueError(f"translation/kind must be one of {TRANSLATIONS}, got {kind!r}")
+
+
+def _points(times, points) -> jax.Array:
+    p = as_float(points, "points")
+    if p.ndim != 2 or p.shape[0] != times.shape[0]:
+        raise ValueError(f"points must have shape (K, d) with K = {times.shape[0]} keys, got {tuple(p.shape)}")
+    return p
+
+
+def _tangents(times, p, kind, tension):
+    """Per-segment end tangents ``(K-1, 2, d)`` (``dp/dt`` at the start and the end of each segment)."""
+    h = jnp.diff(times)[:, None]
+    chord = jnp.diff(p, axis=0) / h  # (K-1, d)
+    if kind == "linear":
+        return jnp.stack([chord, chord], axis=1)
+    if kind == "catmull_rom":
+        inner = (p[2:] - p[:-2]) / (times[2:] - times[:-2])[:, None]
+        m = jnp.concatenate([chord[:1], inner, chord[-1:]], axis=0) * (1 - tension)
+    else:  # natural cubic spline: C² with zero second derivative at both ends
+        K = p.shape[0]
+        hh = jnp.diff(times)
+        A = jnp.zeros((K, K), p.dtype)
+        rhs = jnp.zeros_like(p)
+        A = A.at[0, 0].set(2.0).at[0, 1].set(1.0)
+        rhs = rhs.at[0].set(3.0 * chord[0])
+        A = A.at[K - 1, K - 2].set(1.0).at[K - 1, K - 1].set(2.0)
+        rhs = rhs.at[K - 1].set(3.0 * chord[-1])
+        if K > 2:
+            i = jnp.arange(1, K - 1)
+            A = A.at[i, i - 1].set(hh[1:]).at[i, i].set(2.0 * (hh[:-1] + hh[1:])).at[i, i + 1].set(hh[:-1])
+            rhs = rhs.at[1:-1].set(3.0 * (hh[1:, None] * chord[:-1] + hh[:-1, None] * chord[1:]))
+        m = jnp.linalg.solve(A, rhs)
+    return jnp.stack([m[:-1], m[1:]], axis=1)
+
+
+def spline_tangents(times, points, *, kind: str = "catmull_rom", tension=0.0) -> jax.Array:
+    """End tangents ``dp/dt`` of each segment of a translation spline, ``(K-1, 2, d)``.
+
+    Parameters
+    ----------
+    times : (K,) strictly increasing key times, ``K >= 2``.
+    points : (K, d) key positions.
+    kind : {"linear", "catmull_rom", "natural"}
+        ``"linear"``: the chord slope at both ends (piecewise-linear motion). ``"catmull_rom"``: the
+        cardinal spline, tangent ``(1 - tension)(p_(i+1) - p_(i-1)) / (t_(i+1) - t_(i-1))`` at an
+        interior key and the one-sided chord slope times ``(1 - tension)`` at the two end keys
+        (tension 0 is Catmull–Rom; tension 1 stops at every key). C¹. ``"natural"``: the natural
+        cubic spline (C², zero second derivative at the ends), from a ``K × K`` tridiagonal solve.
+    tension : float or scalar array
+        Only for ``"catmull_rom"``.
+
+    Returns
+    -------
+    (K-1, 2, d): ``[i, 0]`` is ``dp/dt`` at ``t_i+`` and ``[i, 1]`` at ``t_(i+1)-``.
+    """
+    _check_kind(kind)
+    times = _times(times)
+    p = _points(times, points)
+    return _tangents(times, p.astype(jnp.result_type(p, times)), kind, as_float(tension, "tension"))
+
+
+def _locate(times, t):
+    """Segment index ``i`` (``(...)``, int) and local parameter ``u`` in [0, 1]; ``t`` is clamped to the keys."""
+    tc = jnp.clip(t, times[0], times[-1])
+    i = jnp.clip(jnp.searchsorted(times, tc, side="right") - 1, 0, times.shape[0] - 2)
+    u = (tc - times[i]) / (times[i + 1] - times[i])
+    return i, jnp.clip(u, 0.0, 1.0)
+
+
+def _hermite(p0, p1, m0, m1, h, u):
+    """Cubic Hermite point at ``u`` in [0, 1]; tangents are ``dp/dt`` and ``h`` the segment duration."""
+    u = u[..., None]
+    u2, u3 = u * u, u * u * u
+    return (
+        (2 * u3 - 3 * u2 + 1) * p0
+        + (u3 - 2 * u2 + u) * (h[..., None] * m0)
+        + (-2 * u3 + 3 * u2) * p1
+        + (u3 - u2) * (h[..., None] * m1)
+    )
+
+
+def _hermite_velocity(p0, p1, m0, m1, h, u):
+    """``dp/du`` of :func:`_hermite` (``u`` in [0, 1])."""
+    u = u[..., None]
+    u2 = u * u
+    return (6 * u2 - 6 * u) * (p0 - p1) + (3 * u2 - 4 * u + 1) * (h[..., None] * m0) + (3 * u2 - 2 * u) * (h[..., None] * m1)
+
+
+def _segment_pieces(times, p, tangents, i):
+    return p[i], p[i + 1], tangents[i, 0], tangents[i, 1], times[i + 1] - times[i]
+
+
+def _length_between(pieces, a, b):
+    """Arc length of the Hermite piece from ``u = a`` to ``u = b`` (8-point Gauss–Legendre).
+
+    ``pieces`` = ``(p0, p1, m0, m1, h)`` with points ``(..., d)`` and ``h`` ``(...)``, broadcasting with ``a``, ``b``.
+    """
+    p0, p1, m0, m1, h = pieces
+    x = jnp.asarray(_GL_NODES, a.dtype)
+    w = jnp.asarray(_GL_WEIGHTS, a.dtype)
+    half = 0.5 * (b - a)
+    u = (0.5 * (a + b))[..., None] + half[..., None] * x  # (..., 8)
+    e = lambda q: q[..., None, :]  # noqa: E731  (one axis for the quadrature nodes)
+    v = _hermite_velocity(e(p0), e(p1), e(m0), e(m1), h[..., None], u)
+    return half * jnp.sum(w * safe_norm(v, axis=-1), axis=-1)
+
+
+def _length_tables(times, p, tangents):
+    """Cumulative arc length at ``_SUBINTERVALS + 1`` equally spaced ``u`` per segment, ``(K-1, n+1)``."""
+    seg = jnp.arange(times.shape[0] - 1)
+    grid = jnp.linspace(0.0, 1.0, _SUBINTERVALS + 1, dtype=p.dtype)
+    p0, p1, m0, m1, h = _segment_pieces(times, p, tangents, seg)
+    e = lambda q: q[:, None, :]  # noqa: E731  (one axis for the sub-intervals)
+    parts = _length_between((e(p0), e(p1), e(m0), e(m1), h[:, None]), grid[:-1], grid[1:])  # (K-1, n)
+    return jnp.concatenate([jnp.zeros_like(parts[:, :1]), jnp.cumsum(parts, axis=1)], axis=1)
+
+
+def _arc_length_parameter(times, p, tangents, i, u):
+    """The spline parameter whose arc length from the segment start is ``u`` times the segment's length."""
+    table = _length_tables(times, p, tangents)[i]  # (..., n+1)
+    n = _SUBINTERVALS
+    target = u * table[..., -1]
+    j = jnp.clip(jnp.sum(table[..., 1:-1] <= target[..., None], axis=-1), 0, n - 1)
+    lo = jnp.take_along_axis(table, j[..., None], axis=-1)[..., 0]
+    hi = jnp.take_along_axis(table, (j + 1)[..., None], axis=-1)[..., 0]
+    a = j.astype(p.dtype) / n
+    b = (j + 1).astype(p.dtype) / n
+    rest = target - lo
+    s = a + (b - a) * jnp.clip(safe_div(rest, hi - lo), 0.0, 1.0)
+    pieces = _segment_pieces(times, p, tangents, i)
+    for _ in range(_NEWTON_STEPS):
+        g = _length_between(pieces, a, s) - rest
+        speed = safe_norm(_hermite_velocity(*pieces, s), axis=-1)
+        s = jnp.clip(s - safe_div(g, speed), a, b)
+    return s
+
+
+@functools.partial(jax.jit, static_argnames=("kind", "constant_speed"))
+def _spline_core(times, p, t, tension, kind, constant_speed):
+    tangents = _tangents(times, p, kind, tension)
+    i, u = _locate(times, t)
+    if constant_speed:
+        u = _arc_length_parameter(times, p, tangents, i, u)
+    return _hermite(*_segment_pieces(times, p, tangents, i), u)
+
+
+def spline(times, points, t, *, kind: str = "catmull_rom", tension=0.0, constant_speed: bool = False) -> jax.Array:
+    """Evaluate a translation spline through key positions at times ``t``.
+
+    Parameters
+    ----------
+    times : (K,) strictly increasing key times.
+    points : (K, d) key positions.
+    t : (...) evaluation times; clamped to ``[times[0], times[-1]]`` (the first and last keys hold).
+    kind, tension : see :func:`spline_tangents`.
+    constant_speed : bool
+        If true, each segment is reparameterised by arc length (GG III.5, p. 123): the path is the
+        same curve, but equal time steps inside a segment cover equal distances, so the speed is
+        constant between two keys (and the keys are still reached at their times).
+
+    Returns
+    -------
+    (..., d) positions.
+
+    Notes
+    -----
+    Each segment is a cubic Hermite curve in ``u = (t - t_i)/(t_(i+1) - t_i)``. For constant speed
+    the arc length ``s(u) = ∫ |dp/du|`` is tabulated at 17 points per segment with 8-point
+    Gauss–Legendre quadrature; ``s(u*) = u · s(1)`` is then solved by locating the sub-interval and
+    four safeguarded Newton steps (each with its own quadrature), differentiable throughout.
+    A segment of zero length stays put. Under ``jit`` non-increasing times give NaN or wrong
+    segments; eagerly they raise ``ValueError``.
+    """
+    _check_kind(kind)
+    times = _times(times)
+    p = _points(times, points)
+    t = as_float(t, "t")
+    dtype = jnp.result_type(times, p, t)
+    return _spline_core(times.astype(dtype), p.astype(dtype), t.astype(dtype), as_float(tension, "tension").astype(dtype),
+                        kind=kind, constant_speed=bool(constant_speed))
+
+
+def segment_lengths(times, points, *, kind: str = "catmull_rom", tension=0.0) -> jax.Array:
+    """Arc length of each segment of the translation spline, ``(K-1,)`` (composite Gauss–Legendre, 16 × 8 points)."""
+    _check_kind(kind)
+    times = _times(times)
+    p = _points(times, points)
+    dtype = jnp.result_type(times, p)
+    times, p = times.astype(dtype), p.astype(dtype)
+    tangents = _tangents(times, p, kind, as_float(tension, "tension").astype(dtype))
+    return _length_tables(times, p, tangents)[:, -1]
+
+
+# ---------------------------------------------------------------------------------------------
+# the keyframe interpolator
+
+
+def _blend_scale(s0, s1, u, scale):
+    if scale == "log":
+        sign = jnp.where(s0 < 0, -1.0, 1.0).astype(s0.dtype)
+        a0, a1 = jnp.abs(s0), jnp.abs(s1)
+        return sign * jnp.exp(jnp.log(a0) + u * (jnp.log(a1) - jnp.log(a0)))
+    return s0 + u * (s1 - s0)
+
+
+@functools.partial(jax.jit, static_argnames=("translation", "constant_speed", "scale", "rotation", "relative"))
+def _interpolate_core(times, M, t, tension, translation, constant_speed, scale, rotation, relative):
+    keys = decompose_affine(M)
+    pos = _spline_core(times, keys.translation, t, tension, kind=translation, constant_speed=constant_speed)
+    i, u = _locate(times, t)
+    ub = u[..., None]
+    if relative:
+        L = M[..., :3, :3]
+        D = jnp.linalg.solve(L[:-1], L[1:])  # L_i⁻¹ L_(i+1), one per segment
+        f = decompose_linear(D)
+        s0 = jnp.ones_like(f.scale[i])
+        s = _blend_scale(s0, f.scale[i], ub, scale)
+        shear = ub * f.shear[i]
+        if rotation == "slerp":
+            q_d = quat.from_matrix(f.rotation[i])
+            R = quat.to_matrix(quat.slerp(quat.identity(q_d.shape[:-1], q_d.dtype), q_d, u))
+        else:
+            R = matrix_from_euler(ub * euler_from_matrix(f.rotation[i]))
+        lin = L[i] @ compose_linear(s, shear, R)
+    else:
+        s = _blend_scale(keys.scale[i], keys.scale[i + 1], ub, scale)
+        shear = keys.shear[i] + ub * (keys.shear[i + 1] - keys.shear[i])
+        if rotation == "slerp":
+            R = quat.to_matrix(quat.slerp(keys.quaternion[i], keys.quaternion[i + 1], u))
+        else:
+            e0, e1 = euler_from_matrix(keys.rotation[i]), euler_from_matrix(keys.rotation[i + 1])
+            R = matrix_from_euler(e0 + ub * (e1 - e0))
+        lin = compose_linear(s, shear, R)
+    top = jnp.concatenate([lin, pos[..., :, None]], axis=-1)
+    bottom = jnp.broadcast_to(jnp.array([0.0, 0.0, 0.0, 1.0], top.dtype), top.shape[:-2] + (1, 4))
+    return jnp.concatenate([top, bottom], axis=-2)
+
+
+def interpolate(
+    times,
+    matrices,
+    t,
+    *,
+    translation: str = "catmull_rom",
+    tension=0.0,
+    constant_speed: bool = False,
+    scale: str = "log",
+    rotation: str = "slerp",
+    relative: bool = False,
+) -> jax.Array:
+    """Keyframe interpolation of affine transformations by their decomposed parts (GG III.5).
+
+    Parameters
+    ----------
+    times : array_like, shape ``(K,)``
+        Strictly increasing key times, ``K >= 2``.
+    matrices : array_like, shape ``(K, 4, 4)`` or ``(K, 3, 4)``
+        Nonsingular affine key matrices (column vectors; last row ``(0, 0, 0, 1)``).
+    t : array_like, shape ``(...)``
+        Evaluation times; clamped to ``[times[0], times[-1]]``.
+    translation : {"catmull_rom", "natural", "linear"}
+        How the key positions are joined (the gem: a spline). See :func:`spline_tangents`.
+    tension : float
+        Cardinal-spline tension (``"catmull_rom"`` only).
+    constant_speed : bool
+        Reparameterise each translation segment by arc length (the gem's "subdividing motion").
+    scale : {"log", "linear"}
+        Per segment, ``|s|`` geometric (the gem) or linear.
+    rotation : {"slerp", "euler"}
+        Per segment, slerp of the key quaternions (shortest arc, constant angular speed), or linear
+        interpolation of Thomas's Euler angles (what an unmatrix-based system does; shown in the
+        chapter to fail).
+    relative : bool
+        The gem's recipe: interpolate each segment as the motion ``D = L_i⁻¹ L_(i+1)`` of the linear
+        parts relative to the first key, from the identity to ``D``, and apply it after ``L_i``.
+        Translation is interpolated in world coordinates either way: with ``"linear"`` this is
+        exactly the gem's recipe, since ``M_i D(u)`` moves the origin on the straight line.
+
+    Returns
+    -------
+    jax.Array, shape ``t.shape + (4, 4)``
+        The interpolated matrices. At ``t = times[k]`` they equal the keys (to rounding).
+
+    Notes
+    -----
+    Each key is decomposed as ``M = T R N S`` (:func:`gems.transform.affine_decomposition.decompose_affine`:
+    scale, local shear ``(xy, xz, yz)``, rotation as a matrix and a unit quaternion, translation).
+    On the segment ``t_i <= t <= t_(i+1)``, with ``u = (t - t_i)/(t_(i+1) - t_i)``, the scale is
+    ``s_i^(1-u) s_(i+1)^u``, the shear linear, the rotation ``slerp(q_i, q_(i+1), u)``, the translation
+    a spline in ``t``, and the matrix is recomposed. Because the scales stay positive and the
+    rotation proper, ``det M(t) = s1 s2 s3 > 0`` throughout, which entrywise matrix interpolation
+    does not guarantee (see the chapter).
+
+    Keys whose determinants have opposite signs cannot be joined by nonsingular matrices: called
+    eagerly that raises ``ValueError``; under ``jit`` (with ``scale="log"``) the sign of the
+    segment's first key is used throughout. A singular key raises ``ValueError`` eagerly and gives
+    NaN under ``jit``. Differentiable in the keys and in ``t`` (away from key times, where the
+    derivative jumps). Jit with the options static, e.g. ``jax.jit(interpolate,
+    static_argnames=("translation", "constant_speed", "scale", "rotation", "relative"))``.
+    """
+    _check_kind(translation)
+    if rotation not in ROTATIONS:
+        raise ValueError(f"rotation must be one of {ROTATIONS}, got {rotation!r}")
+    if scale not in SCALES:
+        raise ValueError(f"scale must be one of {SCALES}, got {scale!r}")
+    times = _times(times)
+    M = as_float(matrices, "matrices")
+    if M.ndim != 3 or M.shape[0] != times.shape[0] or M.shape[-1] != 4 or M.shape[-2] not in (3, 4):
+        raise ValueError(f"matrices must have shape (K, 4, 4) or (K, 3, 4) with K = {times.shape[0]}, got {tuple(M.shape)}")
+    if M.shape[-2] == 3:
+        M = jnp.concatenate([M, jnp.broadcast_to(jnp.array([0.0, 0.0, 0.0, 1.0], M.dtype), (M.shape[0], 1, 4))], axis=-2)
+    t = as_float(t, "t")
+    dtype = jnp.result_type(times, M, t)
+    times, M, t = times.astype(dtype), M.astype(dtype), t.astype(dtype)
+    if is_concrete(M):
+        decompose_affine(M)  # raises on a singular key or a non-affine last row
+        det = np.linalg.det(np.asarray(M[:, :3, :3], np.float64))
+        if np.any(np.sign(det[1:]) != np.sign(det[:-1])):
+            raise ValueError("consecutive keys have determinants of opposite sign: no nonsingular motion joins them")
+    return _interpolate_core(times, M, t, as_float(tension, "tension").astype(dtype), translation=translation,
+                             constant_speed=bool(constant_speed), scale=scale, rotation=rotation, relative=bool(relative))
