@@ -76,7 +76,7 @@ def cmd_list(args) -> int:
         print(f"{ch.id}  {ch.path.relative_to(notebook.ROOT)}")
         for e in parsed.exercises:
             pts = f"{parsed.points(e):g} points" if e.graded else "not graded"
-            print(f"  {e.number}. {e.label}  {e.title}  ({pts})")
+            print(f"  {e.number}. {e.label}  {e.name}  ({pts})")
     return 0
 
 

@@ -279,7 +279,7 @@ def _exercise_results(
             status = "failed"
         out.append(
             ExerciseResult(
-                sub.student, sub.chapter.id, ex.label, ex.number, ex.title, got, parsed.points(ex), status, detail,
+                sub.student, sub.chapter.id, ex.label, ex.number, ex.name, got, parsed.points(ex), status, detail,
                 isolated, cell_scores,
             )
         )
@@ -294,7 +294,7 @@ def grade_submission(task: _Task) -> list[ExerciseResult]:
 
     def zero(e, status, detail, isolated=False):
         return ExerciseResult(
-            sub.student, sub.chapter.id, e.label, e.number, e.title, 0.0, parsed.points(e), status, detail, isolated,
+            sub.student, sub.chapter.id, e.label, e.number, e.name, 0.0, parsed.points(e), status, detail, isolated,
             {parsed.grade_id(i): 0.0 for i in e.tests_cells},
         )
 
@@ -444,7 +444,7 @@ def _missing(subs: list[Submission], chapters: list[Chapter], course_dir: pathli
             if (sid, ch.id) in have:
                 continue
             out += [
-                ExerciseResult(sid, ch.id, e.label, e.number, e.title, 0.0, parsed.points(e), "no submission", "")
+                ExerciseResult(sid, ch.id, e.label, e.number, e.name, 0.0, parsed.points(e), "no submission", "")
                 for e in parsed.graded
             ]
     return out

@@ -232,6 +232,14 @@ class Exercise:
         return bool(self.tests_cells)
 
     @property
+    def name(self) -> str:
+        """The directive's title, else the statement's leading bold phrase (``**Marsaglia's method.** …``)."""
+        if self.title:
+            return self.title
+        m = re.match(r"\s*\*\*(.+?)\*\*", self.statement)
+        return m[1].strip().rstrip(".:").strip() if m else ""
+
+    @property
     def graded_cells(self) -> list[int]:
         return sorted(set(self.solution_cells) | set(self.tests_cells))
 
@@ -610,6 +618,19 @@ def _region_lines(source: str, begin: str, end: str) -> Iterator[str]:
             yield line
 
 
+def _split_regions(source: str) -> tuple[list[str], list[str]]:
+    """(lines inside solution / hidden-test regions, the other lines) of a graded cell."""
+    inside, hidden, shown = False, [], []
+    for line in source.split("\n"):
+        if BEGIN_SOLUTION in line or BEGIN_HIDDEN in line:
+            inside = True
+        elif END_SOLUTION in line or END_HIDDEN in line:
+            inside = False
+        else:
+            (hidden if inside else shown).append(line)
+    return hidden, shown
+
+
 def secret_lines(chapter: ChapterNotebook) -> list[str]:
     """Every line of solution material in the chapter, to be searched for in a student version.
 
@@ -637,10 +658,9 @@ def secret_lines(chapter: ChapterNotebook) -> list[str]:
             continue
         meta = nbgrader_meta(cell)
         if meta.get("solution") or meta.get("grade"):
-            src = cell.source
-            hidden = set(_region_lines(src, BEGIN_SOLUTION, END_SOLUTION)) | set(_region_lines(src, BEGIN_HIDDEN, END_HIDDEN))
+            hidden, shown = _split_regions(cell.source)
             secret.extend(hidden)
-            public.extend(line for line in src.split("\n") if line not in hidden)
+            public.extend(shown)
             secret.extend(outputs)
         elif inside:
             secret.extend(cell.source.split("\n"))

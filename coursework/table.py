@@ -130,9 +130,10 @@ def rows(chapters: list[Chapter], root: pathlib.Path = ROOT) -> list[list[str]]:
         link = f"{{doc}}`{ch.label} <{page}>`" if rel in toc else ch.label
         for k, ex in enumerate(parsed.exercises):
             first = link if k == 0 else ""
-            title = f"{ex.number}. {ex.title}" if ex.title else f"{ex.number}."
+            title = f"{ex.number}. {ex.name}" if ex.name else f"{ex.number}."
             if not ex.graded:
-                out.append([first, _cell(title), "–", "", "not graded (solution in the book)"])
+                note = "not graded (solution in the book)" if ex.has_written_solution else "not graded"
+                out.append([first, _cell(title), "–", "", note])
                 continue
             sigs = [s for i in ex.solution_cells for s in signatures(parsed.cell_source(i))]
             vis, hid = [], []

@@ -290,9 +290,9 @@ def _length_tables(times, p, tangents):
     return jnp.concatenate([jnp.zeros_like(parts[:, :1]), jnp.cumsum(parts, axis=1)], axis=1)
 
 
-def _arc_length_parameter(times, p, tangents, i, u):
+def _arc_length_parameter(times, p, tangents, tables, i, u):
     """The spline parameter whose arc length from the segment start is ``u`` times the segment's length."""
-    table = _length_tables(times, p, tangents)[i]  # (..., n+1)
+    table = tables[i]  # (..., n+1)
     n = _SUBINTERVALS
     target = u * table[..., -1]
     j = jnp.clip(jnp.sum(table[..., 1:-1] <= target[..., None], axis=-1), 0, n - 1)
@@ -313,9 +313,14 @@ def _arc_length_parameter(times, p, tangents, i, u):
 @functools.partial(jax.jit, static_argnames=("kind", "constant_speed"))
 def _spline_core(times, p, t, tension, kind, constant_speed):
     tangents = _tangents(times, p, kind, tension)
+    tables = _length_tables(times, p, tangents) if constant_speed else None
+    return _spline_eval(times, p, tangents, tables, t)
+
+
+def _spline_eval(times, p, tangents, tables, t):
     i, u = _locate(times, t)
-    if constant_speed:
-        u = _arc_length_parameter(times, p, tangents, i, u)
+    if tables is not None:
+        u = _arc_length_parameter(times, p, tangents, tables, i, u)
     return _hermite(*_segment_pieces(times, p, tangents, i), u)
 
 
@@ -378,34 +383,48 @@ def _blend_scale(s0, s1, u, scale):
     return s0 + u * (s1 - s0)
 
 
-@functools.partial(jax.jit, static_argnames=("translation", "constant_speed", "scale", "rotation", "relative"))
-def _interpolate_core(times, M, t, tension, translation, constant_speed, scale, rotation, relative):
+@functools.partial(jax.jit, static_argnames=("translation", "constant_speed", "rotation", "relative"))
+def _prepare(times, M, tension, translation, constant_speed, rotation, relative):
+    """Everything that depends on the keys only: per-segment start and end components, ``(K-1, ...)``."""
     keys = decompose_affine(M)
-    pos = _spline_core(times, keys.translation, t, tension, kind=translation, constant_speed=constant_speed)
-    i, u = _locate(times, t)
-    ub = u[..., None]
+    pos = keys.translation
+    tangents = _tangents(times, pos, translation, tension)
+    tables = _length_tables(times, pos, tangents) if constant_speed else None
     if relative:
         L = M[..., :3, :3]
-        D = jnp.linalg.solve(L[:-1], L[1:])  # L_i⁻¹ L_(i+1), one per segment
-        f = decompose_linear(D)
-        s0 = jnp.ones_like(f.scale[i])
-        s = _blend_scale(s0, f.scale[i], ub, scale)
-        shear = ub * f.shear[i]
+        f = decompose_linear(jnp.linalg.solve(L[:-1], L[1:]))  # D_i = L_i⁻¹ L_(i+1)
+        s0, s1 = jnp.ones_like(f.scale), f.scale
+        h0, h1 = jnp.zeros_like(f.shear), f.shear
         if rotation == "slerp":
-            q_d = quat.from_matrix(f.rotation[i])
-            R = quat.to_matrix(quat.slerp(quat.identity(q_d.shape[:-1], q_d.dtype), q_d, u))
+            r1 = quat.from_matrix(f.rotation)
+            r0 = quat.identity(r1.shape[:-1], r1.dtype)
         else:
-            R = matrix_from_euler(ub * euler_from_matrix(f.rotation[i]))
-        lin = L[i] @ compose_linear(s, shear, R)
+            r1 = euler_from_matrix(f.rotation)
+            r0 = jnp.zeros_like(r1)
+        base = L[:-1]
     else:
-        s = _blend_scale(keys.scale[i], keys.scale[i + 1], ub, scale)
-        shear = keys.shear[i] + ub * (keys.shear[i + 1] - keys.shear[i])
-        if rotation == "slerp":
-            R = quat.to_matrix(quat.slerp(keys.quaternion[i], keys.quaternion[i + 1], u))
-        else:
-            e0, e1 = euler_from_matrix(keys.rotation[i]), euler_from_matrix(keys.rotation[i + 1])
-            R = matrix_from_euler(e0 + ub * (e1 - e0))
-        lin = compose_linear(s, shear, R)
+        s0, s1 = keys.scale[:-1], keys.scale[1:]
+        h0, h1 = keys.shear[:-1], keys.shear[1:]
+        r = keys.quaternion if rotation == "slerp" else euler_from_matrix(keys.rotation)
+        r0, r1 = r[:-1], r[1:]
+        base = None
+    return dict(pos=pos, tangents=tangents, tables=tables, s0=s0, s1=s1, h0=h0, h1=h1, r0=r0, r1=r1, base=base)
+
+
+@functools.partial(jax.jit, static_argnames=("scale", "rotation"))
+def _evaluate(times, prep, t, scale, rotation):
+    pos = _spline_eval(times, prep["pos"], prep["tangents"], prep["tables"], t)
+    i, u = _locate(times, t)
+    ub = u[..., None]
+    s = _blend_scale(prep["s0"][i], prep["s1"][i], ub, scale)
+    shear = prep["h0"][i] + ub * (prep["h1"][i] - prep["h0"][i])
+    if rotation == "slerp":
+        R = quat.to_matrix(quat.slerp(prep["r0"][i], prep["r1"][i], u))
+    else:
+        R = matrix_from_euler(prep["r0"][i] + ub * (prep["r1"][i] - prep["r0"][i]))
+    lin = compose_linear(s, shear, R)
+    if prep["base"] is not None:
+        lin = prep["base"][i] @ lin
     top = jnp.concatenate([lin, pos[..., :, None]], axis=-1)
     bottom = jnp.broadcast_to(jnp.array([0.0, 0.0, 0.0, 1.0], top.dtype), top.shape[:-2] + (1, 4))
     return jnp.concatenate([top, bottom], axis=-2)
@@ -492,5 +511,6 @@ def interpolate(
         det = np.linalg.det(np.asarray(M[:, :3, :3], np.float64))
         if np.any(np.sign(det[1:]) != np.sign(det[:-1])):
             raise ValueError("consecutive keys have determinants of opposite sign: no nonsingular motion joins them")
-    return _interpolate_core(times, M, t, as_float(tension, "tension").astype(dtype), translation=translation,
-                             constant_speed=bool(constant_speed), scale=scale, rotation=rotation, relative=bool(relative))
+    prep = _prepare(times, M, as_float(tension, "tension").astype(dtype), translation=translation,
+                    constant_speed=bool(constant_speed), rotation=rotation, relative=bool(relative))
+    return _evaluate(times, prep, t, scale=scale, rotation=rotation)

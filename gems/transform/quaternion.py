@@ -221,19 +221,23 @@ def _sinc_sqrt(s):
     return jnp.where(small, 1.0 - s / 6.0 * (1.0 - s / 20.0 * (1.0 - s / 42.0)), jnp.sin(r) / r)
 
 
+def _atan_ratio_series(u):
+    """``atan(√u)/√u = 1 - u/3 + u²/5 - u³/7 + u⁴/9 - …``, exact to rounding for ``0 <= u < _series_cut``."""
+    return 1.0 - u * (1.0 / 3.0 - u * (1.0 / 5.0 - u * (1.0 / 7.0 - u / 9.0)))
+
+
 def _atan2_ratio(s, w):
     """``atan2(√s, w)/√s`` for ``s >= 0``: ``1/w`` at ``s = 0`` when ``w > 0`` (smooth there), 0 when ``w <= 0``.
 
-    For ``w > 0`` and small ``u = s/w²`` it is ``(1 - u/3 + u²/5 - u³/7 + u⁴/9)/w``; at ``s = 0``,
-    ``w <= 0`` the true value is infinite (the logarithm of a negative real has no preferred axis)
-    and 0 is returned. Finite gradients everywhere (double ``where``).
+    For ``w > 0`` and small ``u = s/w²`` it is ``atan(√u)/√u / w``, a polynomial in ``u``; at
+    ``s = 0``, ``w <= 0`` the true value is infinite (the logarithm of a negative real has no
+    preferred axis) and 0 is returned. Finite gradients everywhere (double ``where``).
     """
     pos = w > 0
     wp = jnp.where(pos, w, 1.0)
     u = s / (wp * wp)
     series = pos & (u < _series_cut(s.dtype))
-    us = jnp.where(series, u, 0.0)
-    g = (1.0 - us * (1.0 / 3.0 - us * (1.0 / 5.0 - us * (1.0 / 7.0 - us / 9.0)))) / wp
+    g = _atan_ratio_series(jnp.where(series, u, 0.0)) / wp
     zero = s == 0
     r = jnp.sqrt(jnp.where(zero | series, 1.0, s))
     exact = jnp.where(zero, 0.0, jnp.arctan2(r, w) / r)
@@ -325,6 +329,32 @@ def _spin_args(q0, q1, spins, t=None):
     return out
 
 
+def _even_trig(x, x2):
+    """``(sin x, cos x, sin x / x)`` from ``x`` and ``x2 = x²``, the even two smooth in ``x2`` at 0.
+
+    Below the series cut ``cos`` and ``sinc`` are polynomials in ``x2`` (so they are as smooth
+    as ``x2`` is, to every order); above it they come from the same ``sin x``, ``cos x`` as the
+    first output: one sine and one cosine per element in all.
+    """
+    small = x2 < _series_cut(x2.dtype)
+    sn, cs = jnp.sin(x), jnp.cos(x)
+    cos = jnp.where(small, 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0)), cs)
+    sinc = jnp.where(small, 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0)), sn / jnp.where(small, 1.0, x))
+    return sn, cos, sinc
+
+
+def _safe_sqrt(x):
+    """``sqrt(x)`` with value and gradient 0 at ``x = 0`` (double where)."""
+    zero = x == 0
+    return jnp.where(zero, 0.0, jnp.sqrt(jnp.where(zero, 1.0, x)))
+
+
+def _dot4(p, q):
+    """Dot product over the last axis of length 4, written out: one fused elementwise loop on CPU
+    (a reduction over a minor axis of length 4 compiles to a slow separate kernel)."""
+    return p[..., 0] * q[..., 0] + p[..., 1] * q[..., 1] + p[..., 2] * q[..., 2] + p[..., 3] * q[..., 3]
+
+
 def _spin_frame(q0, q1):
     """Everything about a pair of keys that does not depend on ``t``, computed once per pair.
 
@@ -333,31 +363,43 @@ def _spin_frame(q0, q1):
     components of the difference ``D = B - A`` orthogonal to ``a`` and to ``b``: ``D`` is computed
     without cancellation error (a floating-point difference is exact to rounding *of the result*),
     so the tangent, and with it the spin axis, is accurate to a few ulps even when θ is tiny, where
-    the gem's two-term formula loses ``eps/θ``. Returns ``a, b, Pa, Pb, theta, theta2, deg`` with
-    ``Pa = ⊥_a(D)/|B|``, ``Pb = ⊥_b(-D)/|A|`` (both of length sin θ), θ and θ² (the latter smooth
-    in the inputs at θ = 0, for the even functions of θ) and ``deg`` true where sin θ is at
-    rounding level (no spin axis).
+    the gem's two-term formula loses ``eps/θ``.
+
+    Returns ``a, b, Pa, Pb, na, nb, theta, theta2, deg``: ``Pa = ⊥_a(D)/|B|`` and
+    ``Pb = ⊥_b(-D)/|A|`` (both of length sin θ, which are ``na`` and ``nb``), θ, θ² (evaluated so
+    that it is smooth in the inputs at θ = 0, for the even functions of θ) and ``deg``, true where
+    sin θ is at rounding level (no spin axis).
     """
-    c = jnp.sum(q0 * q1, axis=-1)
+    c = _dot4(q0, q1)
     B = jnp.where((c < 0)[..., None], -q1, q1)
     A = q0
-    nA = jnp.sqrt(jnp.sum(A * A, axis=-1))
-    nB = jnp.sqrt(jnp.sum(B * B, axis=-1))
+    nA = jnp.sqrt(_dot4(A, A))
+    nB = jnp.sqrt(_dot4(B, B))
     a, b = A / nA[..., None], B / nB[..., None]
     D = B - A
-    Pa = D - jnp.sum(a * D, axis=-1, keepdims=True) * a  # ⊥_a(B - A) = ⊥_a(B), length |B| sin θ
-    Pb = jnp.sum(b * D, axis=-1, keepdims=True) * b - D  # ⊥_b(A - B) = ⊥_b(A), length |A| sin θ
-    s2 = jnp.sum(Pa * Pa, axis=-1)
-    c = jnp.sum(a * B, axis=-1)  # |B| cos θ >= 0
-    theta = jnp.arctan2(safe_norm(Pa), c)  # in [0, π/2]
-    theta2 = s2 * _atan2_ratio(s2, c) ** 2  # θ², a smooth function of Pa at Pa = 0
-    deg = s2 <= (_SPIN_AXIS_ULPS * jnp.finfo(A.dtype).eps * nB) ** 2
-    return a, b, Pa / nB[..., None], Pb / nA[..., None], theta, theta2, deg
+    Pa = (D - _dot4(a, D)[..., None] * a) / nB[..., None]  # ⊥_a(B)/|B|: length sin θ
+    Pb = (_dot4(b, D)[..., None] * b - D) / nA[..., None]  # ⊥_b(A)/|A|: length sin θ
+    s2 = _dot4(Pa, Pa)  # sin²θ
+    na, nb = _safe_sqrt(s2), _safe_sqrt(_dot4(Pb, Pb))
+    cos = _dot4(a, b)  # cos θ >= 0 (to rounding)
+    theta = 2.0 * jnp.arctan(na / (1.0 + cos))  # in [0, π/2]; tan(θ/2) = sin θ/(1 + cos θ) has no cancellation
+    # θ² = u (atan(√u)/√u)² with u = tan²θ: a polynomial in sin²θ/cos²θ near θ = 0
+    pos = cos > 0
+    u = s2 / jnp.where(pos, cos * cos, 1.0)
+    series = pos & (u < _series_cut(u.dtype))
+    theta2 = jnp.where(series, u * _atan_ratio_series(jnp.where(series, u, 0.0)) ** 2, theta * theta)
+    deg = na <= _SPIN_AXIS_ULPS * jnp.finfo(A.dtype).eps
+    return a, b, Pa, Pb, na, nb, theta, theta2, deg
 
 
-def _unit(P, deg):
-    """``P/|P|``, or 0 where the pair is degenerate (double where: finite gradients at P = 0)."""
-    n = safe_norm(P)
+def _sinc_theta(theta, theta2, sin_theta):
+    """``sin θ / θ`` from the frame's θ, θ² and sin θ (no further sine): a polynomial in θ² near 0."""
+    small = theta2 < _series_cut(theta2.dtype)
+    return jnp.where(small, 1.0 - theta2 / 6.0 * (1.0 - theta2 / 20.0 * (1.0 - theta2 / 42.0)), sin_theta / jnp.where(small, 1.0, theta))
+
+
+def _unit(P, n, deg):
+    """``P/n`` with ``n = |P|``, or 0 where the pair is degenerate (double where: finite gradients)."""
     return P / jnp.where(deg | (n == 0), 1.0, n)[..., None]
 
 
@@ -438,23 +480,26 @@ def slerp(q0, q1, t, spins=0) -> jax.Array:
     (5, 4)
     """
     q0, q1, k, t = _spin_args(q0, q1, spins, t)
-    a, b, Pa, Pb, theta, theta2, deg = _spin_frame(q0, q1)
+    a, b, Pa, Pb, na, nb, theta, theta2, deg = _spin_frame(q0, q1)
     k = jnp.where(deg, 0.0, k)  # no axis: no spins
+    sinc_theta = _sinc_theta(theta, theta2, na)
     near = t <= 0.5  # evaluate from the nearer key: the end key is then hit exactly
     tau = jnp.where(near, t, 1.0 - t)
     x = jnp.where(near[..., None], a, b)
     P = jnp.where(near[..., None], Pa, Pb)
-    U = jnp.where(near[..., None], _unit(Pa, deg), _unit(Pb, deg))
-    sign = jnp.where(near, 1.0, _sincospi(k)[1])  # (-1)^k on the way back from the end key
+    U = _unit(P, jnp.where(near, na, nb), deg)
+    parity = k - 2.0 * jnp.floor(0.5 * k)
+    sign = jnp.where(near, 1.0, 1.0 - 2.0 * parity)  # (-1)^k on the way back from the end key
     spi, cpi = _sincospi(tau * k)
-    # cos(τφ) and sin(τφ)·p with τφ = τθ + πτk; the even functions of θ are evaluated from θ², and
-    # sin(τθ)/sin θ as τ sinc(τθ)/sinc θ, so that for k = 0 the path is smooth through θ = 0.
-    tt2 = tau * tau * theta2
-    ct = _cos_sqrt(tt2)
-    cos_phi = ct * cpi - jnp.sin(tau * theta) * spi
-    w_small = tau * _sinc_sqrt(tt2) / _sinc_sqrt(theta2) * cpi
-    q = cos_phi[..., None] * x + w_small[..., None] * P + (ct * spi)[..., None] * U
-    return sign[..., None] * q
+    # q = cos(τφ) x + sin(τφ) U with τφ = τθ + πτk, and sin(τθ) U = [sin(τθ)/sin θ] P written as
+    # τ sinc(τθ)/sinc θ · P: for k = 0 the path is then smooth (every order) through θ = 0.
+    st, ct, sct = _even_trig(tau * theta, tau * tau * theta2)
+    # the three weights per sample are materialised before the 4-component combination:
+    # otherwise XLA fuses them into it and evaluates every sine and cosine four times
+    cx, cp, cu = jax.lax.optimization_barrier(
+        (sign * (ct * cpi - st * spi), sign * (tau * sct / sinc_theta * cpi), sign * (ct * spi))
+    )
+    return cx[..., None] * x + cp[..., None] * P + cu[..., None] * U
 
 
 def slerp_exp(q0, q1, t, spins=0) -> jax.Array:
@@ -474,7 +519,7 @@ def slerp_exp(q0, q1, t, spins=0) -> jax.Array:
     """
     q0, q1, k, t = _spin_args(q0, q1, spins, t)
     a = normalize(q0)
-    b = normalize(jnp.where((jnp.sum(q0 * q1, axis=-1) < 0)[..., None], -q1, q1))
+    b = normalize(jnp.where((_dot4(q0, q1) < 0)[..., None], -q1, q1))
     v = log(multiply(conjugate(a), b))[..., 1:]  # θ û, θ in [0, π/2]
     theta = safe_norm(v)
     deg = jnp.sin(theta) <= _SPIN_AXIS_ULPS * jnp.finfo(q0.dtype).eps
@@ -507,9 +552,9 @@ def angular_velocity(q0, q1, spins=0, frame: str = "world") -> jax.Array:
     if frame not in ("world", "body"):
         raise ValueError(f'frame must be "world" or "body", got {frame!r}')
     q0, q1, k = _spin_args(q0, q1, spins)
-    a, _, Pa, _, _, theta2, deg = _spin_frame(q0, q1)
+    a, _, Pa, _, na, _, theta, theta2, deg = _spin_frame(q0, q1)
     k = jnp.where(deg, 0.0, k)
     # dq/dt at t = 0 is φ p with p = Pa / sin θ; θ/sin θ = 1/sinc θ is smooth at θ = 0.
-    qdot = Pa / _sinc_sqrt(theta2)[..., None] + (k * jnp.pi)[..., None] * _unit(Pa, deg)
+    qdot = Pa / _sinc_theta(theta, theta2, na)[..., None] + (k * jnp.pi)[..., None] * _unit(Pa, na, deg)
     prod = multiply(qdot, conjugate(a)) if frame == "world" else multiply(conjugate(a), qdot)
     return 2.0 * prod[..., 1:]

@@ -33,7 +33,6 @@ Mechanics*, ch. 5; McLachlan (1993); Dullweber, Leimkuhler & McLachlan (1997).
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import NamedTuple
 
 import jax
@@ -573,9 +572,9 @@ def splitting_step(
     moments = _diagonal_inertia(inertia_body)
     h = as_float(h, "h")
     t = as_float(t, "t")
-    F = None if force is None else _vec3(force, "force")
     if callable(force):
         raise ValueError("splitting_step needs a constant force array, not a callable")
+    F = None if force is None else _vec3(force, "force")
     if order not in (2, 4):
         raise ValueError(f"order must be 2 or 4, got {order!r}")
     if order == 2:

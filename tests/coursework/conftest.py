@@ -14,6 +14,7 @@ grader (``coursework.grade.grade``, two notebooks at a time), and the tests read
 from __future__ import annotations
 
 import pathlib
+import shutil
 
 import nbformat
 import pytest
@@ -23,7 +24,7 @@ from coursework import grade, notebook, release, student
 from . import _support
 
 TIMEOUT_CLASS = 120  # s per cell: generous, the chapters' tests cells take a few seconds
-TIMEOUT_ROBUST = 8  # s per cell for the fixture's loops and hangs
+TIMEOUT_ROBUST = 15  # s per cell for the fixture's loops and hangs (its tests take about a second)
 
 
 @pytest.fixture(scope="session")
@@ -32,9 +33,21 @@ def workdir(tmp_path_factory) -> pathlib.Path:
 
 
 @pytest.fixture(scope="session")
-def released(workdir) -> dict[str, pathlib.Path]:
+def snapshot(workdir) -> dict[str, notebook.Chapter]:
+    """Chapter id -> a private copy of the chapter, taken once: chapters being edited meanwhile cannot race the tests."""
+    out = {}
+    for ch in _support.chapters():
+        dest = workdir / "snapshot" / ch.id / ch.path.name
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(ch.path, dest)
+        out[ch.id] = notebook.chapter_from_path(dest)
+    return out
+
+
+@pytest.fixture(scope="session")
+def released(workdir, snapshot) -> dict[str, pathlib.Path]:
     """Chapter id -> its student version, made by ``release`` into a private course directory."""
-    chapters = _support.chapters()
+    chapters = list(snapshot.values())
     paths = release.release(chapters, out=workdir / "assignments", course_dir=workdir / "grading", log=lambda *_: None)
     return {c.id: p for c, p in zip(chapters, paths)}
 
@@ -45,10 +58,10 @@ def _write(nb, path: pathlib.Path) -> None:
 
 
 @pytest.fixture(scope="session")
-def class_plan(released) -> dict[str, dict]:
+def class_plan(released, snapshot) -> dict[str, dict]:
     """Per chapter: which students submit what (``{"students": {student: sources}, "batched": bool}``)."""
     plan = {}
-    for ch in _support.chapters():
+    for ch in snapshot.values():
         parsed = notebook.read(ch.path)
         ref = _support.reference(parsed)
         mut = _support.mutants_of(parsed)
@@ -64,26 +77,26 @@ def class_plan(released) -> dict[str, dict]:
 
 
 @pytest.fixture(scope="session")
-def class_report(workdir, released, class_plan) -> grade.Report:
+def class_report(workdir, released, class_plan, snapshot) -> grade.Report:
     subs = workdir / "submissions-class"
-    for ch in _support.chapters():
+    for ch in snapshot.values():
         rel = nbformat.read(released[ch.id], as_version=4)
         for sid, sources in class_plan[ch.id]["students"].items():
             _write(student.substitute(rel, sources), subs / sid / ch.id / released[ch.id].name)
     return grade.grade(
-        subs, _support.chapters(), course_dir=workdir / "grading", timeout=TIMEOUT_CLASS, jobs=2, log=lambda *_: None
+        subs, list(snapshot.values()), course_dir=workdir / "grading", timeout=TIMEOUT_CLASS, jobs=2, log=lambda *_: None
     )
 
 
 # The fixture's robustness scenarios: a solution cell source per (student, exercise word).
-LOOP = "def rotation_distance(p, q):\n    while True:\n        pass\n"
+LOOP = "import time\n\ndef rotation_distance(p, q):\n    while True:  # never returns (and sleeps, to leave the CPU to the other tests)\n        time.sleep(0.01)\n"
 HANG = "def random_unit_quaternions(key, n):\n    return jax.lax.while_loop(lambda c: c == c, lambda c: c + 1, 0)\n"
 CRASH = "import os\n\ndef rotation_between(u, v):\n    os._exit(3)\n"
 
 
 @pytest.fixture(scope="session")
-def robustness_report(workdir, released) -> grade.Report:
-    ch = notebook.chapter_from_path(_support.FIXTURE)
+def robustness_report(workdir, released, snapshot) -> grade.Report:
+    ch = snapshot["fixture_1"]
     parsed = notebook.read(ch.path)
     ref = _support.reference(parsed)
     mut = _support.mutants_of(parsed)

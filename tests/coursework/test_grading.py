@@ -23,8 +23,8 @@ IDS = [c.id for c in CHAPTERS]
 
 
 @pytest.mark.parametrize("chapter", CHAPTERS, ids=IDS)
-def test_reference_solutions_get_full_marks(class_report, chapter):
-    parsed = notebook.read(chapter.path)
+def test_reference_solutions_get_full_marks(class_report, snapshot, chapter):
+    parsed = notebook.read(snapshot[chapter.id].path)
     got = class_report.by_student("reference", chapter.id)
     assert set(got) == {e.label for e in parsed.graded}
     for ex in parsed.graded:
@@ -34,8 +34,8 @@ def test_reference_solutions_get_full_marks(class_report, chapter):
 
 
 @pytest.mark.parametrize("chapter", CHAPTERS, ids=IDS)
-def test_each_mutant_loses_the_marks_of_its_own_exercise_only(class_report, class_plan, chapter):
-    parsed = notebook.read(chapter.path)
+def test_each_mutant_loses_the_marks_of_its_own_exercise_only(class_report, class_plan, snapshot, chapter):
+    parsed = notebook.read(snapshot[chapter.id].path)
     plan = class_plan[chapter.id]
     assert plan["mutants"], "no mutants (see test_every_graded_exercise_has_a_plausible_mutant)"
     runs = {"mutants": set(plan["mutants"])} if plan["batched"] else {f"mutant-{g}": {g} for g in plan["mutants"]}

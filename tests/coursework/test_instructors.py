@@ -29,7 +29,7 @@ def test_the_table_names_every_exercise_and_what_is_graded():
     for ch in notebook.discover():
         parsed = notebook.read(ch.path)
         for ex in parsed.exercises:
-            assert f"{ex.number}. {ex.title}" in text
+            assert f"{ex.number}. {ex.name}".rstrip() in text
         for ex in parsed.graded:
             for i in ex.solution_cells:
                 for sig in table.signatures(parsed.cell_source(i)):

@@ -34,8 +34,8 @@ def _lines(strings):
 
 
 @pytest.mark.parametrize("chapter", CHAPTERS, ids=IDS)
-def test_no_solution_line_reaches_the_student_version(released, chapter):
-    parsed = notebook.read(chapter.path)
+def test_no_solution_line_reaches_the_student_version(released, snapshot, chapter):
+    parsed = notebook.read(snapshot[chapter.id].path)
     directory = released[chapter.id].parent
     assert sorted(p.name for p in directory.iterdir()) == [chapter.path.name], "only the notebook is released"
     strings = _released_strings(directory)
@@ -68,8 +68,8 @@ def test_the_leak_search_finds_a_planted_leak(released):
 
 
 @pytest.mark.parametrize("chapter", CHAPTERS, ids=IDS)
-def test_student_version_keeps_the_chapter_and_its_figures(released, chapter):
-    parsed = notebook.read(chapter.path)
+def test_student_version_keeps_the_chapter_and_its_figures(released, snapshot, chapter):
+    parsed = notebook.read(snapshot[chapter.id].path)
     nb = nbformat.read(released[chapter.id], as_version=4)
     nbformat.validate(nb)
     text = "\n".join(c.source for c in nb.cells)
@@ -105,8 +105,8 @@ def meta_ok(nb, chapter) -> bool:
 
 
 @pytest.mark.parametrize("chapter", CHAPTERS, ids=IDS)
-def test_graded_cells_become_stubs_tests_and_a_locked_setup(released, chapter):
-    parsed = notebook.read(chapter.path)
+def test_graded_cells_become_stubs_tests_and_a_locked_setup(released, snapshot, chapter):
+    parsed = notebook.read(snapshot[chapter.id].path)
     nb = nbformat.read(released[chapter.id], as_version=4)
     cells = {nbgrader_meta(c)["grade_id"]: c for c in nb.cells if nbgrader_meta(c).get("grade_id")}
     setup = nb.cells[notebook.first_code_cell(nb)]

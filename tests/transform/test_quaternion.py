@@ -669,13 +669,16 @@ def test_slerp_dtypes_jit_vmap(dtype):
     assert q.dtype == dtype
     assert jq.slerp(A, B, 0.5, 1).dtype == dtype  # a Python float t does not promote
     tol = 8 * float(jnp.finfo(dtype).eps)
-    np.testing.assert_allclose(jq.slerp(A, B, t, k), q, atol=tol)
-    np.testing.assert_allclose(jax.vmap(jq.slerp)(A, B, t, k), q, atol=tol)
-    np.testing.assert_allclose(jax.vmap(jq.slerp_exp)(A, B, t, k), jq.slerp_exp(A, B, t, k), atol=tol)
-    np.testing.assert_allclose(jax.vmap(jq.angular_velocity)(A, B, k), jq.angular_velocity(A, B, k), atol=tol)
+    family = lambda a, b, s, kk: (quat.slerp(a, b, s, kk), quat.slerp_exp(a, b, s, kk), quat.angular_velocity(a, b, kk))
+    batched = jax.jit(family)(A, B, t, k)
+    per_example = jax.jit(jax.vmap(family))(A, B, t, k)
+    np.testing.assert_allclose(batched[0], q, atol=tol)
+    for x, y in zip(per_example, batched):
+        assert x.dtype == dtype
+        np.testing.assert_allclose(x, y, atol=tol)
     # vmap over t only, one pair: the path
-    np.testing.assert_allclose(jax.vmap(jq.slerp, in_axes=(None, None, 0, None))(A[0], B[0], t, 1), jq.slerp(A[0], B[0], t, 1), atol=tol)
-
+    path = jax.jit(jax.vmap(quat.slerp, in_axes=(None, None, 0, None)))(A[0], B[0], t, 1)
+    np.testing.assert_allclose(path, jq.slerp(A[0], B[0], t, 1), atol=tol)
 
 
 def test_slerp_gradients(x64):

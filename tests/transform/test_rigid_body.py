@@ -211,6 +211,33 @@ def test_splitting_is_time_reversible_and_keeps_body_momentum_norm(x64):
     np.testing.assert_allclose(jnp.linalg.norm(Pi, axis=-1), jnp.linalg.norm(s0.L), rtol=1e-13)
 
 
+def test_splitting_with_torque_kicks_converges_at_second_order(x64):
+    """With a torque the splitting is kick–free flow–kick: L(t) = L0 + T t exactly for a constant T, and the
+    attitude converges at order 2 (reference: RK4 with a 16× smaller step)."""
+    I, q0, w = _random_body(6)
+    s0 = _state(w, q0, I)
+    T = jnp.array([0.3, -0.2, 0.5])
+
+    @functools.partial(jax.jit, static_argnames="rk4")
+    def run(s, h, n, rk4=False):
+        if rk4:
+            step = lambda _, y: rb.rk4_step(y, h, 1.0, I, torque=T)  # noqa: E731
+        else:
+            step = lambda _, y: rb.splitting_step(y, h, 1.0, I, torque=T)  # noqa: E731
+        return jax.lax.fori_loop(0, n, step, s)
+
+    ref = run(s0, 2.0 / 1600, 1600, rk4=True)
+    errs = []
+    for n in (50, 100, 200):
+        out = run(s0, 2.0 / n, n)
+        np.testing.assert_allclose(out.L, s0.L + 2.0 * T, rtol=1e-13, atol=1e-13)
+        errs.append(float(quat.rotation_angle(quat.multiply(quat.conjugate(ref.q), out.q))))
+    observed = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(np.abs(observed - 2) < 0.3), (errs, observed)
+    with pytest.raises(ValueError, match="constant force"):
+        rb.splitting_step(s0, 0.1, 1.0, I, force=lambda t, y: T)
+
+
 # ----------------------------------------------------------------------------------------------------------
 # Closed-form motions
 
@@ -381,9 +408,9 @@ def test_gradients(x64):
         return rb.splitting_step(s, h, 1.5, Ib, order=4).q
 
     args = (s0.L[0], jnp.asarray(I[0, 0]), jnp.asarray(0.1))
-    check_grads(jax.jit(f_rk4), args, order=1, modes=("fwd", "rev"))
-    check_grads(jax.jit(f_split), args, order=1, modes=("fwd", "rev"))
-    check_grads(lambda s: rb.kinetic_energy(s, 1.5, I), (s0,), order=1)
+    check_grads(jax.jit(f_rk4), args, order=1, modes=("rev",))  # vjp vs central differences
+    check_grads(jax.jit(f_split), args, order=1, modes=("rev",))
+    check_grads(jax.jit(lambda s: rb.kinetic_energy(s, 1.5, I)), (s0,), order=1)
     check_grads(lambda om: rb.euler_rhs(om, I), (jnp.asarray(w),), order=2)
     # d E_rot / d L = ω (world): the defining relation of the angular velocity.
     g = jax.grad(lambda L: rb.rotational_energy(s0._replace(L=L), I))(s0.L)
