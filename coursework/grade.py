@@ -6,7 +6,7 @@ Layout of ``SUBMISSIONS`` (see the *For instructors* page)::
       <student-id>/                       one directory per student (its name is the student's id) …
         iii_6_uniform_random_rotations.ipynb
         iii_8/anything.ipynb              … holding any number of notebooks, at any depth
-        iii_8/timestamp.txt               optional: nbgrader's submission time, for late penalties
+        iii_8/timestamp.txt               optional: the submission time (nbgrader's format), kept in the gradebook
       <student-id>.ipynb                  or a single notebook named after the student
 
 Which chapter a notebook answers is read from the metadata the student version carries
@@ -465,6 +465,18 @@ def _version_note(sub: Submission, course_dir: pathlib.Path) -> list[str]:
     return []
 
 
+def _timestamp(sub: Submission):
+    """The submission time from nbgrader's ``timestamp.txt`` (None if absent or unreadable)."""
+    if sub.timestamp is None:
+        return None
+    from nbgrader.utils import parse_utc
+
+    try:
+        return parse_utc(sub.timestamp.read_text().strip())
+    except (ValueError, OSError, TypeError):
+        return None
+
+
 def _record(results: list[ExerciseResult], course_dir: pathlib.Path, chapters: list[Chapter], subs) -> None:
     """Write the scores into the course gradebook, so nbgrader's own tools (export, feedback) see them."""
     from nbgrader.api import Gradebook
@@ -472,10 +484,12 @@ def _record(results: list[ExerciseResult], course_dir: pathlib.Path, chapters: l
     course.prepare_nbgrader()
     names = {c.id: c.name for c in chapters}
     submitted = {(s.student, s.chapter.id) for s in subs}
+    stamps = {(s.student, s.chapter.id): _timestamp(s) for s in subs}
     with Gradebook(f"sqlite:///{course_dir / 'gradebook.db'}") as gb:
         for sid, cid in sorted(submitted):
             gb.update_or_create_student(sid)
-            gb.update_or_create_submission(cid, sid)
+            stamp = stamps.get((sid, cid))
+            gb.update_or_create_submission(cid, sid, **({"timestamp": stamp} if stamp else {}))
         for r in results:
             if (r.student, r.chapter) not in submitted:
                 continue

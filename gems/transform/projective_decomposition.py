@@ -98,10 +98,10 @@ def apply_projective(M, p) -> jax.Array:
 
 
 def _perspective_rowvec(e, ew, n, c):
-    """Goldman's perspective matrix in row-vector form, from the eye ``(e, ew)`` onto ``{X : X·n = c}``.
+    """The perspective matrix in the gem's row-vector form, from the eye ``(e, ew)`` onto ``{X : X·n = c}``.
 
-    ``[[(c ew - e·n) I + n ⊗ e, ew nᵗ], [-c e, -e·n]]`` (Goldman 1990; for ``ew = 0`` a parallel
-    projection along ``e``).
+    ``[[(c ew - e·n) I + n ⊗ e, ew nᵗ], [-c e, -e·n]]``; for ``ew = 0`` the parallel projection along
+    ``e``. (GG III.2 refers to Goldman 1990 for this matrix; it is derived in the chapter.)
     """
     en = jnp.sum(e * n, axis=-1)
     top = (c * ew - en)[..., None, None] * jnp.eye(3, dtype=e.dtype) + n[..., :, None] * e[..., None, :]
@@ -132,8 +132,16 @@ def perspective_matrix(eye, normal, offset) -> jax.Array:
 
     Notes
     -----
-    The transpose of the row-vector matrix of Goldman, "Matrices and transformations" (Graphics Gems,
-    1990), which GG III.2 (p. 103) cites for the perspective factors.
+    The line from ``e`` through ``p`` meets the plane at ``e + λ (p - e)`` with
+    ``λ = (c - n·e) / (n·p - n·e)``; clearing the denominator gives the matrix. GG III.2 (p. 103) does
+    not print it and refers to Goldman, "Matrices and transformations" (Graphics Gems, 1990).
+
+    Examples
+    --------
+    >>> import jax.numpy as jnp
+    >>> R = perspective_matrix(jnp.array([0.0, 0.0, 5.0]), jnp.array([0.0, 0.0, 1.0]), 0.0)
+    >>> [round(float(x), 6) + 0.0 for x in apply_projective(R, jnp.array([1.0, 2.0, 2.5]))]
+    [2.0, 4.0, 0.0]
     """
     e = as_float(eye, "eye")
     if e.ndim < 1 or e.shape[-1] not in (3, 4):

@@ -115,6 +115,15 @@ def test_tampered_tests_are_restored_and_deleted_ones_put_back(robustness_report
     assert (got["ex-fixture-1-between"].status, got["ex-fixture-1-between"].points) == ("passed", 2)
 
 
+def test_the_submission_time_reaches_the_gradebook(robustness_report):
+    from nbgrader.api import Gradebook
+
+    with Gradebook(f"sqlite:///{robustness_report.reports_dir.parent / 'gradebook.db'}") as gb:
+        stamp = gb.find_submission("fixture_1", "tampered").timestamp
+        assert (stamp.year, stamp.month, stamp.day, stamp.hour) == (2026, 1, 15, 12)
+        assert gb.find_submission("fixture_1", "loop").timestamp is None
+
+
 def test_unreadable_and_stray_notebooks_are_reported(robustness_report):
     got = robustness_report.by_student("junk")
     assert {r.status for r in got.values()} == {"unreadable"} and sum(r.points for r in got.values()) == 0

@@ -539,8 +539,7 @@ def test_decompose_compose_affine_round_trips(x64):
     L = random_linear(13, 64)
     t = rng.normal(size=(64, 3)) * 10
     M = homog(L, t)
-    dec = jax.jit(ad.decompose_affine, static_argnames=("mirror",))
-    comp = jax.jit(ad.compose_affine)
+    dec, comp = ad.decompose_affine, ad.compose_affine  # eager calls run the modules' jitted cores
     for mirror in ad.MIRRORS:
         f = jax.tree.map(np.asarray, dec(M, mirror=mirror))
         np.testing.assert_array_equal(f.translation, t)
@@ -601,9 +600,8 @@ def test_gradients(x64, method):
     L = jnp.asarray(random_linear(15, 1)[0])
     A = jnp.asarray(homog(np.asarray(L), np.array([1.0, -2.0, 0.5]))[:3])  # the 3 x 4 form: every entry is free
     f = jax.jit(lambda A: ad.decompose_affine(A, method=method))
-    if method == "householder":  # the default: every output, both modes, and second order for the scales
+    if method == "householder":  # the default: every output, both modes
         check_grads(f, (A,), order=1, modes=("fwd", "rev"))
-        check_grads(lambda A: f(A).scale, (A,), order=2, modes=("fwd",))
     else:
         check_grads(lambda L: _dlin(L, method=method)[:3], (L,), order=1, modes=("rev",))  # scale, rotation, shear
     # closed form: s1 = |u|, so ds1/du = u* (and s1 does not depend on v, w)

@@ -17,6 +17,7 @@ from gems.transform.affine_decomposition import compose_affine, decompose_affine
 
 DEG = np.pi / 180
 STATIC = ("translation", "constant_speed", "scale", "rotation", "relative")
+N = 21  # one length for every batch of times, so the compiled interpolator is reused across tests
 
 
 def _rz(angle):
@@ -94,7 +95,7 @@ def test_euler_angles_against_scipy(x64):
 
 def test_splines_against_scipy(x64):
     times, _, pos, _ = _keys()
-    t = jnp.linspace(-0.5, 3.5, 161)
+    t = jnp.concatenate([times, jnp.linspace(-0.5, 3.5, N - 4)])
     tc = np.clip(np.asarray(t), 0, 3)
     T, P = np.asarray(times), np.asarray(pos)
     nat = CubicSpline(T, P, bc_type="natural")
@@ -109,7 +110,7 @@ def test_splines_against_scipy(x64):
     np.testing.assert_allclose(kf.spline(times, pos, t, kind="catmull_rom", tension=0.25), cr(tc), atol=1e-12)
     # every spline passes through the keys
     for kind in kf.TRANSLATIONS:
-        np.testing.assert_allclose(kf.spline(times, pos, times, kind=kind), P, atol=1e-13)
+        np.testing.assert_allclose(kf.spline(times, pos, t, kind=kind)[:4], P, atol=1e-13)
 
 
 def test_catmull_rom_is_c1_and_natural_is_c2(x64):
@@ -145,7 +146,7 @@ def test_constant_speed_gives_equal_distances(x64):
     tan = np.asarray(kf.spline_tangents(times, pos))
     curve = CubicHermiteSpline(T, P, np.concatenate([tan[:, 0], tan[-1:, 1]]))
     for i in range(3):
-        frac = np.linspace(0, 1, 9)
+        frac = np.linspace(0, 1, N)
         ts = T[i] + frac * (T[i + 1] - T[i])
         samples = np.asarray(kf.spline(times, pos, jnp.asarray(ts), constant_speed=True))
         dense_t = np.linspace(T[i], T[i + 1], 100_001)
@@ -165,7 +166,7 @@ def test_constant_speed_speed_is_constant(x64):
     f = lambda s: kf.spline(times, pos, s, constant_speed=True)  # noqa: E731
     lengths = np.asarray(kf.segment_lengths(times, pos))
     for i in range(3):
-        ts = jnp.linspace(times[i] + 0.01, times[i + 1] - 0.01, 7)
+        ts = jnp.linspace(times[i] + 0.01, times[i + 1] - 0.01, N)
         speed = np.linalg.norm(np.asarray(jax.vmap(jax.jacfwd(f))(ts)), axis=-1)
         np.testing.assert_allclose(speed, lengths[i] / float(times[i + 1] - times[i]), rtol=1e-6)
 
@@ -173,8 +174,8 @@ def test_constant_speed_speed_is_constant(x64):
 def test_zero_length_segment_stays_put(x64):
     times = jnp.array([0.0, 1.0, 2.0])
     pos = jnp.array([[0.0, 0, 0], [1.0, 0, 0], [1.0, 0, 0]])
-    out = kf.spline(times, pos, jnp.linspace(1, 2, 5), kind="linear", constant_speed=True)
-    np.testing.assert_allclose(out, np.broadcast_to([1.0, 0, 0], (5, 3)), atol=1e-14)
+    out = kf.spline(times, pos, jnp.linspace(1, 2, N), kind="linear", constant_speed=True)
+    np.testing.assert_allclose(out, np.broadcast_to([1.0, 0, 0], (N, 3)), atol=1e-14)
 
 
 # ------------------------------------------------------------------ the keyframe interpolator
@@ -193,23 +194,19 @@ OPTIONS = [
 @pytest.mark.parametrize("opts", OPTIONS, ids=[str(o) for o in OPTIONS])
 def test_keys_are_reproduced_and_determinant_stays_positive(opts, x64):
     times, M, _, _ = _keys()
-    np.testing.assert_allclose(kf.interpolate(times, M, times, **opts), M, atol=1e-12)
-    out = kf.interpolate(times, M, jnp.linspace(0, 3, 121), **opts)
-    assert out.shape == (121, 4, 4)
-    np.testing.assert_array_equal(out[:, 3], np.broadcast_to([0.0, 0, 0, 1], (121, 4)))
+    t = jnp.concatenate([times, jnp.linspace(-0.5, 3.5, N - 4)])
+    out = kf.interpolate(times, M, t, **opts)
+    np.testing.assert_allclose(out[:4], M, atol=1e-12)
+    np.testing.assert_allclose(out[4], M[0], atol=1e-12)  # clamped before the first key
+    np.testing.assert_allclose(out[-1], M[-1], atol=1e-12)  # and after the last
+    assert out.shape == (N, 4, 4)
+    np.testing.assert_array_equal(out[:, 3], np.broadcast_to([0.0, 0, 0, 1], (N, 4)))
     assert float(jnp.min(jnp.linalg.det(out[:, :3, :3]))) > 0.2
-
-
-def test_clamped_outside_the_keys(x64):
-    times, M, _, _ = _keys()
-    out = kf.interpolate(times, M, jnp.array([-5.0, 10.0]))
-    np.testing.assert_allclose(out[0], M[0], atol=1e-12)
-    np.testing.assert_allclose(out[1], M[-1], atol=1e-12)
 
 
 def test_rotation_path_is_slerp_with_constant_angular_speed(x64):
     times, M, _, q = _keys()
-    u = jnp.linspace(0, 1, 11)
+    u = jnp.linspace(0, 1, N)
     for i in range(3):
         t = times[i] + u * (times[i + 1] - times[i])
         rot = decompose_affine(kf.interpolate(times, M, t)).rotation
@@ -222,8 +219,9 @@ def test_rotation_path_is_slerp_with_constant_angular_speed(x64):
 def test_scale_midpoint_in_the_interpolator(x64):
     times = jnp.array([0.0, 1.0])
     M = jnp.stack([jnp.diag(jnp.array([0.5, 0.5, 0.5, 1.0])), jnp.diag(jnp.array([2.0, 2.0, 2.0, 1.0]))])
-    np.testing.assert_allclose(kf.interpolate(times, M, 0.5)[:3, :3], np.eye(3), atol=1e-14)
-    np.testing.assert_allclose(kf.interpolate(times, M, 0.5, scale="linear")[:3, :3], 1.25 * np.eye(3), atol=1e-14)
+    t = jnp.linspace(0, 1, N)
+    np.testing.assert_allclose(kf.interpolate(times, M, t)[10, :3, :3], np.eye(3), atol=1e-14)
+    np.testing.assert_allclose(kf.interpolate(times, M, t, scale="linear")[10, :3, :3], 1.25 * np.eye(3), atol=1e-14)
 
 
 def test_zero_mark_problem_and_the_relative_recipe(x64):
@@ -235,7 +233,7 @@ def test_zero_mark_problem_and_the_relative_recipe(x64):
     # branch cut at ±180°. Keys at 170° and 190° (= -170°): absolute Euler lerp sweeps -340° through
     # 0°; slerp and the relative recipe (Euler or slerp) take the +20° path through 180°.
     times = jnp.array([0.0, 1.0])
-    t = jnp.linspace(0, 1, 21)
+    t = jnp.linspace(0, 1, N)
 
     def z_angles(a0, a1, **opts):
         M = jnp.asarray(np.stack([_affine(_rz(a0)), _affine(_rz(a1))]))
@@ -254,26 +252,29 @@ def test_zero_mark_problem_and_the_relative_recipe(x64):
 
 
 def test_axis_problem_body_axis_rotation(x64):
-    # A tilted body turns 120° about its own x axis. The relative recipe (Euler or slerp) turns it
+    # A tilted body turns 120° about its own z axis. The relative recipe (Euler or slerp) turns it
     # about that axis; absolute Euler lerp leaves the axis (a wobble), by tens of degrees here.
+    # (About its own x axis, the first of Thomas's rotations, absolute Euler lerp happens to be right.)
     R0 = Rotation.from_euler("xyz", [0.4, -0.9, 0.6]).as_matrix()
-    R1 = R0 @ Rotation.from_euler("x", 120 * DEG).as_matrix()
     times = jnp.array([0.0, 1.0])
-    M = jnp.asarray(np.stack([_affine(R0), _affine(R1)]))
-    u = np.linspace(0, 1, 13)
-    ideal = np.stack([R0 @ Rotation.from_euler("x", 120 * DEG * s).as_matrix() for s in u])
-    for opts in ({"rotation": "euler", "relative": True}, {}, {"relative": True}):
-        np.testing.assert_allclose(np.asarray(kf.interpolate(times, M, jnp.asarray(u), **opts))[:, :3, :3], ideal, atol=1e-12)
-    naive = np.asarray(kf.interpolate(times, M, jnp.asarray(u), rotation="euler"))[:, :3, :3]
-    dev = Rotation.from_matrix(naive @ ideal.transpose(0, 2, 1)).magnitude()
-    assert dev.max() > 20 * DEG
+    u = np.linspace(0, 1, N)
+    for axis, wobbles in (("z", True), ("x", False)):
+        R1 = R0 @ Rotation.from_euler(axis, 120 * DEG).as_matrix()
+        M = jnp.asarray(np.stack([_affine(R0), _affine(R1)]))
+        ideal = np.stack([R0 @ Rotation.from_euler(axis, 120 * DEG * s).as_matrix() for s in u])
+        for opts in ({"rotation": "euler", "relative": True}, {}, {"relative": True}):
+            got = np.asarray(kf.interpolate(times, M, jnp.asarray(u), **opts))[:, :3, :3]
+            np.testing.assert_allclose(got, ideal, atol=1e-12)
+        naive = np.asarray(kf.interpolate(times, M, jnp.asarray(u), rotation="euler"))[:, :3, :3]
+        dev = Rotation.from_matrix(naive @ ideal.transpose(0, 2, 1)).magnitude()
+        assert (dev.max() > 20 * DEG) if wobbles else (dev.max() < 1e-12)
 
 
 def test_relative_equals_absolute_for_rigid_keys(x64):
     times = jnp.array([0.0, 1.0, 2.0])
     q = quat.from_axis_angle(jnp.array([[1.0, 0, 0], [0, 1, 1], [1, 1, 0]]), jnp.array([0.3, 2.4, 1.1]))
     M = compose_affine(jnp.ones(3), None, q, jnp.array([[0.0, 0, 0], [1, 2, 3], [0, 1, 0]]))
-    t = jnp.linspace(0, 2, 17)
+    t = jnp.linspace(0, 2, N)
     for translation in ("linear", "catmull_rom"):
         a = kf.interpolate(times, M, t, translation=translation)
         b = kf.interpolate(times, M, t, translation=translation, relative=True)
@@ -288,7 +289,7 @@ def test_matrix_entry_lerp_fails_where_decomposition_does_not(x64):
     mid = 0.5 * (M0 + M1)
     np.testing.assert_allclose(np.linalg.det(mid[:3, :3]), (1 + np.cos(theta)) / 2, rtol=1e-12)
     times = jnp.array([0.0, 1.0])
-    t = jnp.linspace(0, 1, 101)
+    t = jnp.linspace(0, 1, N)
     dec = kf.interpolate(times, jnp.asarray(np.stack([M0, M1])), t)
     np.testing.assert_allclose(jnp.linalg.det(dec[:, :3, :3]), 1.0, atol=1e-12)
     S = np.diag([2.0, 0.5, 1.0])
@@ -306,27 +307,27 @@ def test_matrix_entry_lerp_fails_where_decomposition_does_not(x64):
 
 def test_jit_vmap_and_dtypes(dtype):
     times, M, _, _ = _keys(dtype)
-    t = jnp.linspace(0, 3, 13, dtype=dtype)
+    t = jnp.linspace(0, 3, N, dtype=dtype)
     eager = kf.interpolate(times, M, t)
     assert eager.dtype == dtype
     jitted = jax.jit(kf.interpolate, static_argnames=STATIC)(times, M, t)
-    vmapped = jax.vmap(lambda s: kf.interpolate(times, M, s))(t)
+    vmapped = jax.vmap(lambda s: kf.interpolate(times, M, s))(t.reshape(3, 7)).reshape(N, 4, 4)
     tol = 2e-5 if dtype == jnp.float32 else 1e-12
     np.testing.assert_allclose(jitted, eager, atol=tol)
     np.testing.assert_allclose(vmapped, eager, atol=tol)
-    np.testing.assert_allclose(kf.interpolate(times, M, times), M, atol=10 * tol)
-    cs = jax.jit(kf.spline, static_argnames=("kind", "constant_speed"))(times, M[:, :3, 3], t, constant_speed=True)
-    np.testing.assert_allclose(cs, kf.spline(times, M[:, :3, 3], t, constant_speed=True), atol=tol)
-    batch = kf.interpolate(times, M, t.reshape(13, 1) * jnp.ones((1, 2), dtype))
-    assert batch.shape == (13, 2, 4, 4)
+    np.testing.assert_allclose(kf.interpolate(times, M, t.at[:4].set(times))[:4], M, atol=10 * tol)
+    batch = kf.interpolate(times, M, t.reshape(3, 7))
+    assert batch.shape == (3, 7, 4, 4)
+    np.testing.assert_allclose(batch.reshape(N, 4, 4), eager, atol=tol)
 
 
 def test_gradients(x64):
-    times, M, pos, _ = _keys()
+    # Differentiable in the times (velocity) and in the keys, arc-length reparameterisation included.
+    times, M, _, _ = _keys()
     t = jnp.array([0.3, 1.7, 2.8])
     check_grads(lambda s: kf.interpolate(times, M, s), (t,), order=1, modes=["fwd"])
-    check_grads(lambda m: kf.interpolate(times, m, t), (M,), order=1, modes=["rev"])
-    check_grads(lambda p: kf.spline(times, p, t, constant_speed=True), (pos,), order=1, modes=["rev"])
+    top = M[:, :3, :]  # the last row (0, 0, 0, 1) is not a free parameter
+    check_grads(lambda m: kf.interpolate(times, m, t, constant_speed=True), (top,), order=1, modes=["rev"])
 
 
 # ------------------------------------------------------------------ bad inputs

@@ -400,6 +400,24 @@ def test_perspective_then_affine_recovers_a_planted_eye_and_plane(x64):
         np.testing.assert_allclose(ns[:3, 0] / ns[3, 0], e, rtol=1e-8)
 
 
+def test_pure_perspective_is_its_own_perspective_factor(x64):
+    """Decomposing a perspective R (normalised, R² = R): the eye and plane come back, R' = R, A fixes the plane."""
+    rng = np.random.default_rng(15)
+    for _ in range(5):
+        e, nrm, c = rng.normal(size=3) * 2, rng.normal(size=3), rng.normal() + 2.0
+        R = np.asarray(pd.perspective_matrix(e, nrm, c)) / (c - e @ nrm)
+        g = to_np(pd.perspective_then_affine(R))
+        np.testing.assert_allclose(g.eye, e, rtol=1e-10, atol=1e-10)
+        k = c - e @ nrm
+        np.testing.assert_allclose(g.plane_normal, nrm / k, rtol=1e-10)
+        np.testing.assert_allclose(g.plane_offset, c / k, rtol=1e-10)
+        np.testing.assert_allclose(g.perspective, R, atol=1e-10)
+        p = rng.normal(size=(6, 3))
+        on = p + ((c - p @ nrm) / (nrm @ nrm))[:, None] * nrm
+        np.testing.assert_allclose(np.asarray(pd.apply_projective(g.affine, on)), on, atol=1e-10)
+        assert not np.allclose(g.affine, np.eye(4))  # ... without being the identity: the factors are not unique
+
+
 def test_shadow_projection_decompositions(x64):
     """A planar shadow (light at l, ground z = -1) after a model transform: both orders reconstruct M."""
     light = np.array([2.0, 1.0, 6.0])

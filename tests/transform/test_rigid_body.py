@@ -375,7 +375,8 @@ def test_batched_simulation_equals_per_body_and_vmap(dtype):
     M = jnp.asarray(rng.uniform(1, 2, B), dtype)
     s0 = rb.initial_state(jnp.zeros((B, 3), dtype), jnp.asarray(q0, dtype), jnp.zeros((B, 3), dtype), jnp.asarray(w, dtype), M, I)
     tol = 2e-5 if dtype == jnp.float32 else 1e-12
-    for method in ("rk4", "split4"):
+    # (split4 in float32 is covered by the parabola test; one compile fewer here.)
+    for method in ("rk4",) if dtype == jnp.float32 else ("rk4", "split4"):
         run = functools.partial(SIM, h=0.01, n_steps=100, method=method, save_every=10)
         batched = run(s0, mass=M, inertia_body=I)
         assert batched.q.shape == (B, 11, 4) and batched.q.dtype == dtype
