@@ -355,6 +355,8 @@ def parse(nb, path: pathlib.Path | str = "<notebook>") -> ChapterNotebook:
                         errors.append(f"{where(i)}: {{{name}}} inside the statement of {open_statement.label!r}")
                     if target is not None:
                         target.has_written_solution = True
+                    if "dropdown" not in seg.options.get("class", "").split():
+                        errors.append(f"{where(i)}: the solution of {seg.arg!r} needs ':class: dropdown' (hidden behind a toggle)")
                     if name == "solution-start":
                         if open_solution is not None:
                             errors.append(f"{where(i)}: solution-start inside the solution of {open_solution.label!r}")

@@ -42,6 +42,7 @@ from gems.transform import quaternion as quat
 
 __all__ = [
     "METHODS",
+    "MIRRORS",
     "tensor",
     "shear_matrix",
     "local_shear_matrix",
@@ -97,7 +98,7 @@ def shear_matrix(normal, direction, tan_angle) -> jax.Array:
     Column-vector matrix ``I + tan φ · direction normalᵀ``: a point ``x`` slides along ``direction`` by
     ``tan φ`` times its height ``normal · x`` above the plane through the origin with that normal.
     It is the transpose of the gem's row-vector ``I + tan φ (normal ⊗ direction)`` (GG III.3, p. 110,
-    after Goldman, Graphics Gems II, p. 339). Points of the plane are fixed; ``det = 1`` when
+    after Goldman, Graphics Gems II, pp. 338–341). Points of the plane are fixed; ``det = 1`` when
     ``normal · direction = 0``. Neither vector is normalised here.
     """
     n, d = as_float(normal, "normal"), as_float(direction, "direction")
@@ -243,9 +244,10 @@ def _check_method(method, mirror):
 
 
 def _decompose_linear_rowvec(Lrow, method="householder", mirror="z"):
-    """The gem in its own row-vector terms: ``Lrow = S @ R @ H1 @ H2`` with row-vector matrices.
+    """The gem in its own row-vector terms: ``Lrow = diag(s) @ Rrow @ H1 @ H2`` with row-vector matrices.
 
-    Returns ``(S, R, H1, H2, s, Rrow_tri)`` where ``R`` has rows ``u*, v*, w*``.
+    Returns ``(Rrow, U, s, H1, H2, tan_theta, tan_psi, r_star)``: ``Rrow`` has the rows ``u*, v*, w*``
+    (a rotation), ``U`` is the triangular factor (``Lrow = U.T @ Rrow``) and ``s = diag(U)``.
     """
     Rrow, U = _orthogonalize_rowvec(Lrow, method)
     Rrow, U = _mirror_rowvec(Rrow, U, mirror)
@@ -303,9 +305,10 @@ def decompose_linear(L, *, method: str = "householder", mirror: str = "z") -> Li
     ValueError
         Bad shapes or options; outside ``jit``, an ``L`` that is singular to working precision
         (some ``|s_i| <= 64 eps |column i|``: a column is a combination of the previous ones to
-        rounding error). Under ``jit`` a
-        rank-deficient ``L`` gives ``s3 = 0`` and infinite or NaN shears (``householder``), or NaN
-        everywhere (``classical``, ``modified``); see :func:`decompose_linear_rank2`.
+        rounding error). Under ``jit`` nothing is checked: a rank-deficient ``L`` leaves one
+        ``s_i`` at rounding level (or exactly 0) and the shears huge, infinite or NaN; with
+        ``householder`` the rotation stays orthogonal, with ``classical``/``modified`` an exactly
+        zero length makes it NaN. For rank 2 use :func:`decompose_linear_rank2`.
 
     Notes
     -----
@@ -449,11 +452,15 @@ def decompose_linear_rank2(L, *, pivot: bool = True, rtol=None) -> Rank2Factors:
     """
     L = _linear(L)
     if is_concrete(L):
-        sv = np.linalg.svd(np.asarray(L), compute_uv=False)
-        tol = 1000 * np.finfo(np.asarray(L).dtype).eps if rtol is None else rtol
+        Ln = np.asarray(L)
+        finite = np.isfinite(Ln).all((-2, -1))
+        sv = np.linalg.svd(np.where(finite[..., None, None], Ln, 0.0), compute_uv=False)
+        tol = 1000 * np.finfo(Ln.dtype).eps if rtol is None else rtol
         ok = (sv[..., 2] <= tol * sv[..., 0]) & (sv[..., 1] > tol * sv[..., 0])
-        if not np.all(ok | np.isnan(sv).any(-1)):
-            raise ValueError(f"L must have rank 2 (σ3 <= {tol:g}·σ1 < σ2); got singular values {np.round(sv, 6).tolist()}")
+        bad = finite & ~ok
+        if np.any(bad):
+            first = np.round(sv[bad][0], 6).tolist()
+            raise ValueError(f"L must have rank 2 (σ3 <= {tol:g}·σ1 < σ2); got singular values {first}")
     return _rank2_core(L, bool(pivot))
 
 

@@ -249,10 +249,11 @@ def affine_then_projective(M, *, rcond=None, rtol=None) -> ProjectiveFactors:
     M = _matrix(M)
     A, Ms, omega, d_star, res = _affine_projective_core(M, None if rcond is None else float(rcond))
     if is_concrete(M):
-        Ln, n = np.asarray(M[..., :3, :3]), np.asarray(M[..., 3, :3])
+        Mn = np.asarray(M)
+        Ln, n = Mn[..., :3, :3], Mn[..., 3, :3]
         scale = np.linalg.norm(n, axis=-1) + np.linalg.norm(Ln, axis=(-2, -1)) * np.linalg.norm(np.asarray(omega), axis=-1)
         with np.errstate(invalid="ignore"):
-            bad = np.isfinite(np.asarray(M)).all((-2, -1)) & ~(np.asarray(res) <= _tol(M, rtol) * scale)
+            bad = np.isfinite(Mn).all((-2, -1)) & ~(np.asarray(res) <= _tol(Mn, rtol) * scale)
         if np.any(bad):
             raise ValueError(
                 "n is not in the image of L^T (or L is singular): M has no affine * pure-projective "

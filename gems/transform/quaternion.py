@@ -7,8 +7,12 @@ function takes arrays whose *last* axis holds the four components and broadcasts
 A unit quaternion ``q = (cos(θ/2), sin(θ/2) n)`` represents the rotation by angle θ about the unit
 axis n; ``q`` and ``-q`` represent the same rotation (the double cover S³ → SO(3)).
 
+Interpolation: :func:`slerp` is Shoemake's spherical linear interpolation with Morrison's extra
+spins (GG III.1, pp. 96-97), with :func:`slerp_exp` (the exponential form, a reference) and
+:func:`angular_velocity` (the constant angular velocity of that path).
+
 References: Shoemake (1985), "Animating rotation with quaternion curves", SIGGRAPH; GG III.6
-(p. 124) for the matrix of a quaternion.
+(p. 124) for the matrix of a quaternion; GG III.1 (Morrison, pp. 96-97) for spin-slerp.
 """
 
 from __future__ import annotations
@@ -376,8 +380,13 @@ def _spin_frame(q0, q1):
     nA = jnp.sqrt(_dot4(A, A))
     nB = jnp.sqrt(_dot4(B, B))
     a, b = A / nA[..., None], B / nB[..., None]
-    D = B - A
-    Pa = (D - _dot4(a, D)[..., None] * a) / nB[..., None]  # ⊥_a(B)/|B|: length sin θ
+    # Keys of very different norms: first scale B by the power of two (exact) nearest |A|/|B|, so
+    # that the radial part of D, which rounding in a would leak into the tangent, stays small.
+    # For unit keys the scale is exactly 1.
+    scale = jnp.ldexp(jnp.ones_like(nA), jnp.round(jnp.log2(nA / nB)).astype(jnp.int32))
+    Bs, nBs = B * scale[..., None], nB * scale
+    D = Bs - A
+    Pa = (D - _dot4(a, D)[..., None] * a) / nBs[..., None]  # ⊥_a(B)/|B|: length sin θ
     Pb = (_dot4(b, D)[..., None] * b - D) / nA[..., None]  # ⊥_b(A)/|A|: length sin θ
     s2 = _dot4(Pa, Pa)  # sin²θ
     na, nb = _safe_sqrt(s2), _safe_sqrt(_dot4(Pb, Pb))
@@ -442,17 +451,22 @@ def slerp(q0, q1, t, spins=0) -> jax.Array:
     (body frame) through the 3-D angle ``2tφ``, i.e. ``2θ + 2kπ`` in all. ``q(1) = (-1)^k B``:
     the same orientation as ``q1``, reached after ``k`` extra turns.
 
-    The implementation evaluates the equivalent form ``q(t) = cos(tφ) a + sin(tφ) p`` with the
-    unit tangent ``p`` obtained from the difference ``B - A`` (accurate even for tiny θ, where the
-    two-term formula's cancelling ``1/sin θ`` weights lose ``eps/θ``), splits ``tφ = tθ + π tk``
-    with an exact ``sin πx``/``cos πx``, and for ``t > 1/2`` runs the same circle backwards from
-    the end key. Consequences: ``q(0)`` is ``q0/|q0|`` and ``q(1)`` is ``(-1)^k B/|B|`` to the last
-    bit, the norm is 1 to a few ulps, and the float32 error stays at a few ulps (times ``|k|``) for
-    every θ, instead of growing like ``eps/θ`` as the book's formula does.
+    *Evaluation.* The two-term formula is exact mathematics but poor arithmetic: for ``k != 0`` its
+    weights are ``O(1/sin θ)`` and cancel, so in float32 it loses ``eps/θ`` (and with ``acos``
+    for θ, ``eps/θ²``). Here the same path is evaluated as ``q(t) = cos(tφ) a + sin(tφ) p`` with
+    ``a = q0/|q0|`` and the unit tangent ``p`` taken from the *difference* ``B - A``, which
+    floating point subtracts with an error relative to the (small) result; ``tφ`` is split as
+    ``tθ + π tk`` with an exact ``sin πx``, ``cos πx``; and for ``t > 1/2`` the circle is run
+    backwards from the end key. Consequences (tested): the norm is 1 to a few ulps; the error
+    against the exact path of the given keys stays at a few ulps for every θ, not ``eps/θ`` (for
+    unit keys; keys of unequal norm, whose normalisation cannot be exact, lose ``eps/θ`` times
+    their norm mismatch); the end keys are hit to one ulp of ``q0/|q0|`` and ``(-1)^k B/|B|`` for
+    any number of spins, the weight of the other key being exactly zero there.
 
     *Degenerate keys.* For ``k = 0`` the path is smooth in ``q0``, ``q1`` and ``t`` everywhere,
-    including ``q0 = ±q1`` (where it is the constant ``q0``); the ``sin(tθ)/sin θ`` weight is
-    evaluated as ``t sinc(tθ)/sinc θ``, so values and gradients are finite and correct there.
+    including ``q0 = ±q1`` (where it is the constant ``q0``): the even functions of θ are
+    evaluated from θ² and ``sin(tθ)/sin θ`` as ``t sinc(tθ)/sinc θ``, so values and derivatives
+    of every order are finite and correct there.
     With ``k != 0`` and ``q0 = ±q1`` there is no axis to spin about and the limit does not exist
     (it depends on the direction from which ``q1`` approaches ``q0``). Spins are then dropped and
     the path is the constant ``q0``, but only when ``sin θ <= 8 eps`` (θ below ~9.5e-7 rad in

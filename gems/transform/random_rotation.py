@@ -396,27 +396,50 @@ def _uniform_cube(key, shape, dtype):
     return jnp.stack(f, axis=-1)
 
 
-def jittered_cube(key, n_per_axis: int, shape=(), dtype=None) -> jax.Array:
-    """Jittered (stratified) points of the unit cube: one uniform point in each of the ``n³`` cells.
+def jittered_cube(key, n_per_axis, shape=(), dtype=None) -> jax.Array:
+    """Jittered (stratified) points of the unit cube: one uniform point in each cell of a grid.
 
-    Returns shape ``shape + (n³, 3)``: for every batch index a full set of ``n³`` points, cell
-    ``(i, j, k)`` contributing ``((i, j, k) + U)/n`` with ``U`` uniform in the unit cube. Fed to
-    :func:`arvo_matrix` or :func:`subgroup_quaternion`, which preserve measure, this gives
-    rotations that are each Haar-distributed but spread more evenly than independent ones (GG III.4,
-    p. 119: "less clumping"); the variance of a Monte Carlo average over them drops accordingly.
-    ``n_per_axis`` must be a positive Python integer (it fixes the output shape).
+    Parameters
+    ----------
+    key : jax.random key
+    n_per_axis : int or (int, int, int)
+        Cells per axis, ``n`` for an ``n × n × n`` grid or ``(n₁, n₂, n₃)``; positive Python
+        integers (they fix the output shape). ``(1, n, n)`` stratifies only ``x₂, x₃``, the
+        coordinates that decide where Arvo's map sends the pole.
+    shape : int or tuple of int
+        Batch shape: an independent jittered set for every batch index.
+    dtype : floating dtype, optional
+
+    Returns
+    -------
+    x : jax.Array, shape ``shape + (n₁ n₂ n₃, 3)``
+        Cell ``(i, j, k)`` contributes ``((i + U₁)/n₁, (j + U₂)/n₂, (k + U₃)/n₃)`` with ``U``
+        uniform in the unit cube, in C order of the cells.
+
+    Notes
+    -----
+    Every point is uniform on the cube, so fed to :func:`arvo_matrix` or
+    :func:`subgroup_quaternion`, which preserve measure, each rotation is Haar-distributed, but the
+    set is spread more evenly than independent rotations (GG III.4, p. 119: "less clumping") and the
+    variance of a Monte Carlo average over it drops. The points of one set are not independent, so
+    tests whose null hypothesis is an i.i.d. sample (:mod:`gems.stats`) do not apply to them.
     """
-    if not isinstance(n_per_axis, (int, np.integer)) or isinstance(n_per_axis, bool) or n_per_axis < 1:
-        raise ValueError(f"n_per_axis must be a positive integer, got {n_per_axis!r}")
-    return _jittered_cube(key, int(n_per_axis), _shape(shape), _dtype(dtype))
+    ns = (n_per_axis,) * 3 if isinstance(n_per_axis, (int, np.integer)) and not isinstance(n_per_axis, bool) else n_per_axis
+    try:
+        ns = tuple(ns)
+    except TypeError:
+        ns = ()
+    if len(ns) != 3 or not all(isinstance(k, (int, np.integer)) and not isinstance(k, bool) and k >= 1 for k in ns):
+        raise ValueError(f"n_per_axis must be a positive integer or three positive integers, got {n_per_axis!r}")
+    return _jittered_cube(key, tuple(int(k) for k in ns), _shape(shape), _dtype(dtype))
 
 
 @partial(jax.jit, static_argnums=(1, 2, 3))
-def _jittered_cube(key, n, shape, dtype):
-    g = jnp.arange(n, dtype=dtype)
-    cells = jnp.stack(jnp.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(n**3, 3)
-    u = jax.random.uniform(key, shape + (n**3, 3), dtype=dtype)
-    return (cells + u) / n
+def _jittered_cube(key, ns, shape, dtype):
+    axes = [jnp.arange(k, dtype=dtype) for k in ns]
+    cells = jnp.stack(jnp.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    u = jax.random.uniform(key, shape + cells.shape, dtype=dtype)
+    return (cells + u) / jnp.asarray(ns, dtype)
 
 
 # --------------------------------------------------------------------------------------------

@@ -8,11 +8,14 @@ grader (``coursework.grade.grade``, two notebooks at a time), and the tests read
   analysis shows its graded exercises cannot influence each other; else one notebook per mutant, students
   ``mutant-<grade id>``);
 * ``robustness_report``: the fixture, submitted by students whose code loops, hangs in compiled code, kills the
-  kernel, tampers with the tests, or is not a notebook at all; graded with a short time limit.
+  kernel, tampers with the tests, or is not a notebook at all; graded with a short time limit, in a process of
+  its own that runs while the class is graded.
 """
 
 from __future__ import annotations
 
+import concurrent.futures
+import multiprocessing
 import pathlib
 import shutil
 
@@ -77,7 +80,8 @@ def class_plan(released, snapshot) -> dict[str, dict]:
 
 
 @pytest.fixture(scope="session")
-def class_report(workdir, released, class_plan, snapshot) -> grade.Report:
+def class_report(workdir, released, class_plan, snapshot, robustness_future) -> grade.Report:
+    """(Starts the robustness run first: it spends most of its time waiting for time limits.)"""
     subs = workdir / "submissions-class"
     for ch in snapshot.values():
         rel = nbformat.read(released[ch.id], as_version=4)
@@ -94,8 +98,18 @@ HANG = "def random_unit_quaternions(key, n):\n    return jax.lax.while_loop(lamb
 CRASH = "import os\n\ndef rotation_between(u, v):\n    os._exit(3)\n"
 
 
+def _quiet(*_):
+    pass
+
+
 @pytest.fixture(scope="session")
-def robustness_report(workdir, released, snapshot) -> grade.Report:
+def robustness_report(robustness_future) -> grade.Report:
+    return robustness_future.result()
+
+
+@pytest.fixture(scope="session")
+def robustness_future(workdir, released, snapshot):
+    """The robustness run, started in a process of its own so that it overlaps the class run."""
     ch = snapshot["fixture_1"]
     parsed = notebook.read(ch.path)
     ref = _support.reference(parsed)
@@ -127,6 +141,9 @@ def robustness_report(workdir, released, snapshot) -> grade.Report:
     stray = nbformat.v4.new_notebook()
     stray.metadata["coursework"] = {"chapter": "vii_99"}
     _write(stray, subs / "junk" / "other.ipynb")
-    return grade.grade(
-        subs, [ch], course_dir=workdir / "grading-robust", timeout=TIMEOUT_ROBUST, jobs=2, log=lambda *_: None
+    pool = concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
+    future = pool.submit(
+        grade.grade, subs, [ch], course_dir=workdir / "grading-robust", timeout=TIMEOUT_ROBUST, jobs=2, log=_quiet
     )
+    yield future
+    pool.shutdown(wait=True, cancel_futures=True)

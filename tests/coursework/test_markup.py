@@ -119,6 +119,9 @@ def _break(nb, how):
     elif how == "unbalanced hidden tests":
         c = _cell(nb, "fixture-1-distance-tests")
         c.source = c.source.replace("### END HIDDEN TESTS", "")
+    elif how == "solution not hidden":
+        c = next(c for c in md if "{solution-start} ex-fixture-1-uniform" in c.source)
+        c.source = c.source.replace(":class: dropdown\n", "")
     elif how == "setup is graded":
         nb.cells[1].metadata["nbgrader"] = copy.deepcopy(_cell(nb, "fixture-1-uniform-tests").metadata["nbgrader"])
         nb.cells[1].metadata["nbgrader"]["grade_id"] = "x-setup"
@@ -137,6 +140,7 @@ BROKEN = {
     "not self-contained": "is not self-contained: its graded cells use ['angles']",
     "unbalanced hidden tests": "unbalanced 'BEGIN HIDDEN TESTS'",
     "setup is graded": "the first code cell is a graded cell",
+    "solution not hidden": "the solution of 'ex-fixture-1-uniform' needs ':class: dropdown'",
 }
 
 

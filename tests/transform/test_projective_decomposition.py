@@ -509,20 +509,18 @@ def test_bad_inputs(x64):
 
 def test_jit_vmap_and_dtypes(dtype):
     M = jnp.asarray(make_singular(random_projective(12, 8)), dtype=dtype)
-    for fn, rebuild in (
-        (pd.affine_then_projective, lambda g: g.projective @ g.affine),
-        (pd.perspective_then_affine, lambda g: g.affine @ g.perspective),
-        (pd.affine_then_perspective, lambda g: g.perspective @ g.affine),
-    ):
-        g = fn(M)
+    fns = (pd.affine_then_projective, pd.perspective_then_affine, pd.affine_then_perspective)
+    eager = [fn(M) for fn in fns]
+    tol = 2e-5 if dtype == jnp.float32 else 1e-12
+    for g, rebuild in zip(eager, (lambda g: g.projective @ g.affine, lambda g: g.affine @ g.perspective, lambda g: g.perspective @ g.affine)):
         assert all(a.dtype == dtype for a in g)
-        if dtype == jnp.float32:  # vmap and jit once (float64 takes the same code path)
-            gv = jax.jit(jax.vmap(fn))(M)
+        assert rel_err(rebuild(g), np.asarray(M)) < tol
+    if dtype == jnp.float32:  # vmap under jit, all three in one program (float64 takes the same code path)
+        batched = jax.jit(jax.vmap(lambda m: tuple(fn(m) for fn in fns)))(M)
+        for g, gv in zip(eager, batched):
             for a, b in zip(g, gv):
                 assert b.dtype == dtype
                 np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=2e-4, atol=2e-4)
-        tol = 2e-5 if dtype == jnp.float32 else 1e-12
-        assert rel_err(rebuild(g), np.asarray(M)) < tol
     R = pd.perspective_matrix(jnp.ones(3, dtype), jnp.ones(3, dtype), jnp.asarray(0.5, dtype))
     assert R.dtype == dtype
 
@@ -532,10 +530,9 @@ def test_gradients(x64):
     f = jax.jit(pd.affine_then_projective)
     check_grads(lambda M: (f(M).omega, f(M).d_star), (M,), order=1, modes=("fwd", "rev"))
     Ms = jnp.asarray(make_singular(np.asarray(M)))
-    g = jax.jit(pd.perspective_then_affine)  # jitted: check_grads perturbs M off the singular set
-    check_grads(lambda M: (g(M).perspective, g(M).eye), (Ms,), order=1, modes=("rev",))
-    h = jax.jit(pd.affine_then_perspective)
-    check_grads(lambda M: h(M).perspective, (Ms,), order=1, modes=("rev",))
+    # jitted (so unchecked): check_grads perturbs M off the singular set
+    gh = jax.jit(lambda M: (pd.perspective_then_affine(M).perspective, pd.perspective_then_affine(M).eye, pd.affine_then_perspective(M).perspective))
+    check_grads(gh, (Ms,), order=1, modes=("rev",))
     # Ω = L⁻ᵀ n is linear in n: dΩ/dn = L⁻ᵀ
     J = jax.jacfwd(lambda n: f(M.at[3, :3].set(n)).omega)(M[3, :3])
     np.testing.assert_allclose(np.asarray(J), np.linalg.inv(np.asarray(M[:3, :3])).T, rtol=1e-12)

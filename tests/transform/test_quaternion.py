@@ -319,7 +319,7 @@ def test_algebra_jit_vmap(x64):
         lambda: quat.from_axis_angle(jnp.ones(4), 1.0),
         lambda: quat.rotate(jnp.ones(4), jnp.ones(4)),
         lambda: quat.log(jnp.ones(())),
-        lambda: quat.normalize(["a", "b", "c", "d"]),
+        lambda: quat.normalize("abcd"),
         lambda: quat.dot(jnp.ones(4), jnp.ones(4) * 1j),
     ],
 )
@@ -616,6 +616,19 @@ def test_non_unit_inputs_are_normalised_and_zero_raises(x64):
     assert np.all(np.isnan(np.asarray(jax.jit(quat.slerp)(jnp.zeros(4), B[0], 0.5))))
     # NaN propagates
     assert np.all(np.isnan(np.asarray(quat.slerp(A[0], B[0], np.nan))))
+
+
+def test_float32_keys_far_from_unit_norm_stay_accurate():
+    """Keys of norms 0.1-10 (normalised inside): still a few ulps from the exact path of the data."""
+    rng = np.random.default_rng(36)
+    n = 4000
+    q0 = (_unit(rng, n) * rng.uniform(0.1, 10, (n, 1))).astype(np.float32)
+    q1 = (_unit(rng, n) * rng.uniform(0.1, 10, (n, 1))).astype(np.float32)
+    t = rng.uniform(0, 1, n).astype(np.float32)
+    for k in (0, 1, 3):
+        ref = _ref_spin_slerp(q0, q1, t.astype(np.float64), np.full(n, k))
+        err = np.max(np.linalg.norm(np.asarray(jq.slerp(q0, q1, t, k), np.float64) - ref, axis=-1))
+        assert err < 12 * np.finfo(np.float32).eps, (k, err)
 
 
 def test_spins_must_be_integers():

@@ -344,23 +344,34 @@ def test_jittered_cube_is_stratified():
     cells = np.floor(x * 4).astype(int)
     for b in range(3):
         assert len({tuple(c) for c in cells[b]}) == 64  # one point per cell
+    y = np.asarray(rr.jittered_cube(jax.random.key(20), (1, 8, 5)))
+    assert y.shape == (40, 3)
+    assert len({(int(a * 8), int(b * 5)) for a, b in y[:, 1:]}) == 40
+    # each point is uniform on the cube: pooled over many sets, KS against U(0, 1)
+    z = np.asarray(rr.jittered_cube(jax.random.key(24), (2, 3, 4), (2000,))).reshape(-1, 3)
+    assert min(st.kstest(z[:, i], "uniform").pvalue for i in range(3)) > ALPHA
 
 
 def test_jittering_reduces_variance():
-    # GG III.4, p. 119: jittered inputs give "less clumping". Estimate E[M_11^2] = 1/3 with
-    # N = 1000 rotations, 200 times, from jittered and from independent cube points.
+    # GG III.4, p. 119: jittered inputs give "less clumping". Estimate E[(tr M)^2] = 1 (the
+    # character of the 3-dimensional representation has norm 1) with N = 1000 rotations, 200
+    # times, from jittered and from independent cube points. Measured ratio: about 18.
     reps, n = 200, 10
 
     def est(x):
         m = rr.arvo_matrix(x)
-        return np.asarray(jnp.mean(m[..., 0, 0] ** 2, axis=-1), np.float64)
+        return np.asarray(jnp.mean(jnp.trace(m, axis1=-2, axis2=-1) ** 2, axis=-1), np.float64)
 
     e_jit = est(rr.jittered_cube(jax.random.key(21), n, (reps,)))
     e_iid = est(rr.uniform_cube(jax.random.key(22), (reps, n**3)))
     for e in (e_jit, e_iid):  # both unbiased
-        assert abs(e.mean() - 1 / 3) / (e.std(ddof=1) / math.sqrt(reps)) < Z_CRIT
+        assert abs(e.mean() - 1) / (e.std(ddof=1) / math.sqrt(reps)) < Z_CRIT
     ratio = e_iid.var(ddof=1) / e_jit.var(ddof=1)
-    assert ratio > 3, ratio
+    assert ratio > 5, ratio
+    # negative control: the same ratio test, fed a second independent (not jittered) set, does not
+    # pass (the ratio of two i.i.d. variance estimates is near 1)
+    e_iid2 = est(rr.uniform_cube(jax.random.key(23), (reps, n**3)))
+    assert e_iid.var(ddof=1) / e_iid2.var(ddof=1) < 5
 
 
 # ---------------------------------------------------------------------------------------------
@@ -386,6 +397,8 @@ def test_bad_inputs():
         rr.jittered_cube(jax.random.key(0), 0)
     with pytest.raises(ValueError, match="n_per_axis"):
         rr.jittered_cube(jax.random.key(0), 2.5)
+    with pytest.raises(ValueError, match="n_per_axis"):
+        rr.jittered_cube(jax.random.key(0), (2, 2))
     with pytest.raises(ValueError, match="floating"):
         rr.arvo_random(jax.random.key(0), (3,), jnp.int32)
     with pytest.raises(ValueError, match="non-negative"):
