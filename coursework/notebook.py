@@ -268,12 +268,6 @@ class ChapterNotebook:
     def points(self, exercise: Exercise) -> float:
         return float(sum(float(nbgrader_meta(self.nb.cells[i]).get("points", 0)) for i in exercise.tests_cells))
 
-    def exercise_of_grade_id(self, grade_id: str) -> Exercise | None:
-        for e in self.exercises:
-            if any(self.grade_id(i) == grade_id for i in e.graded_cells):
-                return e
-        return None
-
     def sha256(self) -> str:
         return hashlib.sha256(nbformat.writes(self.nb).encode()).hexdigest()
 
@@ -305,7 +299,6 @@ def parse(nb, path: pathlib.Path | str = "<notebook>") -> ChapterNotebook:
     statement: list[str] = []
     open_solution: Exercise | None = None
     solution_start: int | None = None
-    solution_blocks: list[tuple[int, int, Exercise | None]] = []
 
     def where(i: int) -> str:
         return f"cell {i}"
@@ -367,7 +360,6 @@ def parse(nb, path: pathlib.Path | str = "<notebook>") -> ChapterNotebook:
                     else:
                         if open_solution.number:
                             open_solution.solution_block = (solution_start, i)
-                        solution_blocks.append((solution_start, i, open_solution if open_solution.number else None))
                         open_solution = None
                 elif open_statement is not None:
                     statement.append(seg.text)

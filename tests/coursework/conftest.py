@@ -121,7 +121,9 @@ def robustness_future(workdir, released, snapshot):
     # hangcrash: exercise 1 is right, exercise 2 loops inside XLA (SIGINT cannot stop it), exercise 3 kills the
     # kernel; the file is renamed, so only its metadata says which chapter it answers.
     hc = {**ref, "fixture-1-uniform-solution": HANG, "fixture-1-between-solution": CRASH}
-    _write(student.substitute(rel, hc), subs / "hangcrash" / "my submission (1).ipynb")
+    nb = student.substitute(rel, hc)
+    nb.metadata["coursework"]["source_sha256"] = "0" * 64  # as if released from another version of the chapter
+    _write(nb, subs / "hangcrash" / "my submission (1).ipynb")
     # tampered: leaves exercise 1 alone, empties exercise 2's tests and submits a wrong sampler, deletes
     # exercise 3's first tests cell; with a timestamp.txt for nbgrader, in a chapter folder.
     sources = {"fixture-1-uniform-solution": mut["fixture-1-uniform-solution"]}

@@ -127,7 +127,10 @@ def test_the_submission_time_reaches_the_gradebook(robustness_report):
 def test_unreadable_and_stray_notebooks_are_reported(robustness_report):
     got = robustness_report.by_student("junk")
     assert {r.status for r in got.values()} == {"unreadable"} and sum(r.points for r in got.values()) == 0
-    assert "junk: other.ipynb: not a notebook of the chapters being graded; skipped" in robustness_report.problems
+    version, stray = sorted(robustness_report.problems)  # only these two: the other versions match the chapter
+    assert version.startswith("hangcrash: fixture_1 was released from another version of the chapter (commit ")
+    assert version.endswith("); graded with the current tests")
+    assert stray == "junk: other.ipynb: not a notebook of the chapters being graded; skipped"
     summary = (robustness_report.reports_dir / "summary.md").read_text()
     for sid in ("loop", "hangcrash", "tampered", "junk"):
         assert f"| {sid} |" in summary
