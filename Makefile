@@ -10,7 +10,6 @@ LOCK   := requirements/lock.txt
 # Headless, deterministic defaults (a reader's own shell may override them).
 export JAX_PLATFORMS ?= cpu
 export PYVISTA_OFF_SCREEN ?= true
-export MPLBACKEND ?= Agg
 export PYTHONHASHSEED ?= 0
 
 .PHONY: help env test test-unit test-notebooks book lab bench lock clean
@@ -20,6 +19,8 @@ help:
 	@echo "make book   - build the Jupyter Book into _build/html (warnings are errors)"
 	@echo "make lab    - open the notebooks in JupyterLab with the gems package importable"
 	@echo "make bench  - run the benchmarks at full size and print the tables"
+	@echo "make assignments [CHAPTERS=\"iii_6 iii_8\"] - student versions (solutions removed) in assignments/"
+	@echo "make grade SUBMISSIONS=dir - grade students' notebooks; reports in grading/reports/"
 	@echo "make lock   - refresh requirements/lock.txt from a fresh resolve of pyproject.toml"
 
 $(STAMP): pyproject.toml $(LOCK)

@@ -5,6 +5,7 @@ parts:
   - caption: Front matter
     chapters:
       - file: book/conventions
+      - file: book/instructors
   - caption: "Part III: Modeling and transformations"
     chapters:
       - file: book/part3_modeling/index

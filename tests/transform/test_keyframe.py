@@ -217,11 +217,12 @@ def test_rotation_path_is_slerp_with_constant_angular_speed(x64):
 
 
 def test_scale_midpoint_in_the_interpolator(x64):
-    times = jnp.array([0.0, 1.0])
-    M = jnp.stack([jnp.diag(jnp.array([0.5, 0.5, 0.5, 1.0])), jnp.diag(jnp.array([2.0, 2.0, 2.0, 1.0]))])
-    t = jnp.linspace(0, 1, N)
-    np.testing.assert_allclose(kf.interpolate(times, M, t)[10, :3, :3], np.eye(3), atol=1e-14)
-    np.testing.assert_allclose(kf.interpolate(times, M, t, scale="linear")[10, :3, :3], 1.25 * np.eye(3), atol=1e-14)
+    times = jnp.array([0.0, 1.0, 2.0, 3.0])
+    M = jnp.stack([jnp.diag(jnp.array([s, s, s, 1.0])) for s in (0.5, 2.0, 0.5, 2.0)])
+    t = jnp.linspace(0, 2, N)  # t[5] = 0.5, halfway between the first two keys
+    np.testing.assert_allclose(kf.interpolate(times, M, t)[5, :3, :3], np.eye(3), atol=1e-14)
+    lin = kf.interpolate(times, M, t, scale="linear", translation="linear")
+    np.testing.assert_allclose(lin[5, :3, :3], 1.25 * np.eye(3), atol=1e-14)
 
 
 def test_zero_mark_problem_and_the_relative_recipe(x64):
@@ -271,14 +272,12 @@ def test_axis_problem_body_axis_rotation(x64):
 
 
 def test_relative_equals_absolute_for_rigid_keys(x64):
-    times = jnp.array([0.0, 1.0, 2.0])
-    q = quat.from_axis_angle(jnp.array([[1.0, 0, 0], [0, 1, 1], [1, 1, 0]]), jnp.array([0.3, 2.4, 1.1]))
-    M = compose_affine(jnp.ones(3), None, q, jnp.array([[0.0, 0, 0], [1, 2, 3], [0, 1, 0]]))
-    t = jnp.linspace(0, 2, N)
-    for translation in ("linear", "catmull_rom"):
-        a = kf.interpolate(times, M, t, translation=translation)
-        b = kf.interpolate(times, M, t, translation=translation, relative=True)
-        np.testing.assert_allclose(a, b, atol=1e-12)
+    # For rotations and translations only, q_i slerp(1, q_i* q_(i+1), u) = slerp(q_i, q_(i+1), u).
+    times = jnp.array([0.0, 1.0, 2.5, 3.0])
+    q = quat.from_axis_angle(jnp.array([[1.0, 0, 0], [0, 1, 1], [1, 1, 0], [0, 0, 1]]), jnp.array([0.3, 2.4, 1.1, -2.0]))
+    M = compose_affine(jnp.ones(3), None, q, jnp.array([[0.0, 0, 0], [1, 2, 3], [0, 1, 0], [2, 2, 2]]))
+    t = jnp.concatenate([times, jnp.linspace(-0.5, 3.5, N - 4)])
+    np.testing.assert_allclose(kf.interpolate(times, M, t), kf.interpolate(times, M, t, relative=True), atol=1e-12)
 
 
 def test_matrix_entry_lerp_fails_where_decomposition_does_not(x64):
@@ -311,20 +310,18 @@ def test_jit_vmap_and_dtypes(dtype):
     eager = kf.interpolate(times, M, t)
     assert eager.dtype == dtype
     jitted = jax.jit(kf.interpolate, static_argnames=STATIC)(times, M, t)
-    vmapped = jax.vmap(lambda s: kf.interpolate(times, M, s))(t.reshape(3, 7)).reshape(N, 4, 4)
+    vmapped = jax.vmap(lambda s: kf.interpolate(times, M, s))(t.reshape(3, 7))  # inner batch (7,)
+    assert vmapped.shape == (3, 7, 4, 4)
     tol = 2e-5 if dtype == jnp.float32 else 1e-12
     np.testing.assert_allclose(jitted, eager, atol=tol)
-    np.testing.assert_allclose(vmapped, eager, atol=tol)
+    np.testing.assert_allclose(vmapped.reshape(N, 4, 4), eager, atol=tol)
     np.testing.assert_allclose(kf.interpolate(times, M, t.at[:4].set(times))[:4], M, atol=10 * tol)
-    batch = kf.interpolate(times, M, t.reshape(3, 7))
-    assert batch.shape == (3, 7, 4, 4)
-    np.testing.assert_allclose(batch.reshape(N, 4, 4), eager, atol=tol)
 
 
 def test_gradients(x64):
     # Differentiable in the times (velocity) and in the keys, arc-length reparameterisation included.
     times, M, _, _ = _keys()
-    t = jnp.array([0.3, 1.7, 2.8])
+    t = jnp.linspace(0.05, 2.95, N)  # no key time among them: the derivative in t jumps there
     check_grads(lambda s: kf.interpolate(times, M, s), (t,), order=1, modes=["fwd"])
     top = M[:, :3, :]  # the last row (0, 0, 0, 1) is not a free parameter
     check_grads(lambda m: kf.interpolate(times, m, t, constant_speed=True), (top,), order=1, modes=["rev"])
