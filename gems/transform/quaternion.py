@@ -297,8 +297,9 @@ def _sincospi(x):
 
     ``x = n/2 + r`` with ``n = round(2x)`` and ``|r| <= 1/4`` (the subtraction is exact), then the
     quadrant ``n mod 4`` picks ``±sin πr`` or ``±cos πr``. At an integer ``x = k`` this gives
-    ``sin = 0`` and ``cos = (-1)^k`` exactly, which is what makes ``slerp(..., t=1)`` land on
-    ``(-1)^k q1`` to the last bit. Differentiable: ``round`` contributes a zero derivative.
+    ``sin = 0`` and ``cos = (-1)^k`` exactly, which is what makes the weight of the far key in
+    :func:`slerp` exactly zero at ``t = 0`` and ``t = 1`` for any number of spins.
+    Differentiable: ``round`` contributes a zero derivative.
     """
     n = jnp.round(2.0 * x)
     r = x - 0.5 * n
@@ -326,7 +327,8 @@ def _spin_args(q0, q1, spins, t=None):
             + " do not broadcast together"
         ) from err
     for name, q in (("q0", q0), ("q1", q1)):
-        check_values(lambda n: n > 0, jnp.sum(q * q, axis=-1), f"{name} must be nonzero quaternions (they are normalised)")
+        msg = f"{name} must be nonzero quaternions (they are normalised)"
+        check_values(lambda n: n > 0, jnp.sum(q * q, axis=-1), msg)
     out = [q0.astype(dtype), q1.astype(dtype), k.astype(dtype)]
     if t is not None:
         out.append(floats[2].astype(dtype))
@@ -404,7 +406,8 @@ def _spin_frame(q0, q1):
 def _sinc_theta(theta, theta2, sin_theta):
     """``sin θ / θ`` from the frame's θ, θ² and sin θ (no further sine): a polynomial in θ² near 0."""
     small = theta2 < _series_cut(theta2.dtype)
-    return jnp.where(small, 1.0 - theta2 / 6.0 * (1.0 - theta2 / 20.0 * (1.0 - theta2 / 42.0)), sin_theta / jnp.where(small, 1.0, theta))
+    series = 1.0 - theta2 / 6.0 * (1.0 - theta2 / 20.0 * (1.0 - theta2 / 42.0))
+    return jnp.where(small, series, sin_theta / jnp.where(small, 1.0, theta))
 
 
 def _unit(P, n, deg):

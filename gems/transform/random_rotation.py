@@ -25,7 +25,8 @@ turns is exact, and sine and cosine come out of one pass. Quaternions are scalar
 
 References: Arvo (1992) GG III.4, pp. 117–120; Shoemake (1992) GG III.6, pp. 124–132; Arvo (1991)
 Graphics Gems II, pp. 355–356 (the non-uniform method); Diaconis & Shahshahani (1987), the
-subgroup algorithm.
+subgroup algorithm; Salmon, Moraes, Dror & Shaw (2011), "Parallel random numbers: as easy as 1, 2,
+3" (the Threefry hash).
 """
 
 from __future__ import annotations

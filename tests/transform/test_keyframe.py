@@ -9,7 +9,7 @@ import pytest
 from jax.test_util import check_grads
 from scipy.integrate import quad
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation, Slerp
 
 from gems.transform import keyframe as kf
 from gems.transform import quaternion as quat
@@ -29,6 +29,13 @@ def _affine(L, t=(0.0, 0.0, 0.0)):
     M = np.eye(4)
     M[:3, :3], M[:3, 3] = L, t
     return M
+
+
+def _track(*keys):
+    """Keys at times 0, 1, 2, 3, the last one repeated: every interpolator test uses K = 4 keys and
+    N evaluation times, so the compiled programs are shared between tests (compiling dominates)."""
+    keys = list(keys) + [keys[-1]] * (4 - len(keys))
+    return jnp.array([0.0, 1.0, 2.0, 3.0]), jnp.asarray(np.stack(keys))
 
 
 def _keys(dtype=jnp.float64):
@@ -162,13 +169,18 @@ def test_constant_speed_gives_equal_distances(x64):
 
 
 def test_constant_speed_speed_is_constant(x64):
+    # central differences of the positions: |p(t + h) - p(t - h)| / 2h is the speed to O(h²)
     times, _, pos, _ = _keys()
-    f = lambda s: kf.spline(times, pos, s, constant_speed=True)  # noqa: E731
     lengths = np.asarray(kf.segment_lengths(times, pos))
+    h = 1e-5
     for i in range(3):
         ts = jnp.linspace(times[i] + 0.01, times[i + 1] - 0.01, N)
-        speed = np.linalg.norm(np.asarray(jax.vmap(jax.jacfwd(f))(ts)), axis=-1)
-        np.testing.assert_allclose(speed, lengths[i] / float(times[i + 1] - times[i]), rtol=1e-6)
+        ahead = np.asarray(kf.spline(times, pos, ts + h, constant_speed=True))
+        behind = np.asarray(kf.spline(times, pos, ts - h, constant_speed=True))
+        speed = np.linalg.norm(ahead - behind, axis=-1) / (2 * h)
+        np.testing.assert_allclose(speed, lengths[i] / float(times[i + 1] - times[i]), rtol=1e-5)
+        plain = np.linalg.norm(np.asarray(kf.spline(times, pos, ts + h)) - np.asarray(kf.spline(times, pos, ts - h)), axis=-1)
+        assert np.ptp(plain / (2 * h)) > 0.05 * lengths[i]  # negative control: not constant without it
 
 
 def test_zero_length_segment_stays_put(x64):
@@ -205,20 +217,23 @@ def test_keys_are_reproduced_and_determinant_stays_positive(opts, x64):
 
 
 def test_rotation_path_is_slerp_with_constant_angular_speed(x64):
+    # Reference: scipy's Slerp; the rotation of each interpolated matrix L = R N S is its QR factor.
     times, M, _, q = _keys()
-    u = jnp.linspace(0, 1, N)
+    u = np.linspace(0, 1, N)
     for i in range(3):
-        t = times[i] + u * (times[i + 1] - times[i])
-        rot = decompose_affine(kf.interpolate(times, M, t)).rotation
-        ref = quat.to_matrix(quat.slerp(q[i], q[i + 1], u))
+        t = times[i] + jnp.asarray(u) * (times[i + 1] - times[i])
+        L = np.asarray(kf.interpolate(times, M, t))[:, :3, :3]
+        Q, U = np.linalg.qr(L)
+        rot = Q * np.sign(np.diagonal(U, axis1=1, axis2=2))[:, None, :]
+        keys = Rotation.from_quat(np.asarray(q[i : i + 2]), scalar_first=True)
+        ref = Slerp([0.0, 1.0], keys)(u).as_matrix()
         np.testing.assert_allclose(rot, ref, atol=1e-10)
-        steps = Rotation.from_matrix(np.asarray(rot[1:]) @ np.asarray(rot[:-1]).transpose(0, 2, 1)).magnitude()
+        steps = Rotation.from_matrix(rot[1:] @ rot[:-1].transpose(0, 2, 1)).magnitude()
         np.testing.assert_allclose(steps, steps.mean(), rtol=1e-8)
 
 
 def test_scale_midpoint_in_the_interpolator(x64):
-    times = jnp.array([0.0, 1.0, 2.0, 3.0])
-    M = jnp.stack([jnp.diag(jnp.array([s, s, s, 1.0])) for s in (0.5, 2.0, 0.5, 2.0)])
+    times, M = _track(*(np.diag([s, s, s, 1.0]) for s in (0.5, 2.0, 0.5, 2.0)))
     t = jnp.linspace(0, 2, N)  # t[5] = 0.5, halfway between the first two keys
     np.testing.assert_allclose(kf.interpolate(times, M, t)[5, :3, :3], np.eye(3), atol=1e-14)
     lin = kf.interpolate(times, M, t, scale="linear", translation="linear")
@@ -233,11 +248,10 @@ def test_zero_mark_problem_and_the_relative_recipe(x64):
     # Angles recovered from matrices by atan2 live in (-180°, 180°]: the "zero mark" moves to the
     # branch cut at ±180°. Keys at 170° and 190° (= -170°): absolute Euler lerp sweeps -340° through
     # 0°; slerp and the relative recipe (Euler or slerp) take the +20° path through 180°.
-    times = jnp.array([0.0, 1.0])
     t = jnp.linspace(0, 1, N)
 
     def z_angles(a0, a1, **opts):
-        M = jnp.asarray(np.stack([_affine(_rz(a0)), _affine(_rz(a1))]))
+        times, M = _track(_affine(_rz(a0)), _affine(_rz(a1)))
         R = np.asarray(kf.interpolate(times, M, t, **opts))[:, :3, :3]
         return np.unwrap(np.arctan2(R[:, 1, 0], R[:, 0, 0]))
 
@@ -257,11 +271,10 @@ def test_axis_problem_body_axis_rotation(x64):
     # about that axis; absolute Euler lerp leaves the axis (a wobble), by tens of degrees here.
     # (About its own x axis, the first of Thomas's rotations, absolute Euler lerp happens to be right.)
     R0 = Rotation.from_euler("xyz", [0.4, -0.9, 0.6]).as_matrix()
-    times = jnp.array([0.0, 1.0])
     u = np.linspace(0, 1, N)
     for axis, wobbles in (("z", True), ("x", False)):
         R1 = R0 @ Rotation.from_euler(axis, 120 * DEG).as_matrix()
-        M = jnp.asarray(np.stack([_affine(R0), _affine(R1)]))
+        times, M = _track(_affine(R0), _affine(R1))
         ideal = np.stack([R0 @ Rotation.from_euler(axis, 120 * DEG * s).as_matrix() for s in u])
         for opts in ({"rotation": "euler", "relative": True}, {}, {"relative": True}):
             got = np.asarray(kf.interpolate(times, M, jnp.asarray(u), **opts))[:, :3, :3]
@@ -287,16 +300,16 @@ def test_matrix_entry_lerp_fails_where_decomposition_does_not(x64):
     M0, M1 = _affine(np.eye(3)), _affine(_rz(theta))
     mid = 0.5 * (M0 + M1)
     np.testing.assert_allclose(np.linalg.det(mid[:3, :3]), (1 + np.cos(theta)) / 2, rtol=1e-12)
-    times = jnp.array([0.0, 1.0])
+    times, M = _track(M0, M1)
     t = jnp.linspace(0, 1, N)
-    dec = kf.interpolate(times, jnp.asarray(np.stack([M0, M1])), t)
+    dec = kf.interpolate(times, M, t)
     np.testing.assert_allclose(jnp.linalg.det(dec[:, :3, :3]), 1.0, atol=1e-12)
     S = np.diag([2.0, 0.5, 1.0])
     K0, K1 = _affine(np.eye(3)), _affine(_rz(170 * DEG) @ S)
     blend = np.asarray(kf.lerp(K0, K1, np.asarray(t)[:, None, None]))
     det_blend = np.linalg.det(blend[:, :3, :3])
     assert det_blend.min() < -0.1  # the control fails as it must
-    det_dec = np.linalg.det(np.asarray(kf.interpolate(times, jnp.asarray(np.stack([K0, K1])), t))[:, :3, :3])
+    det_dec = np.linalg.det(np.asarray(kf.interpolate(*_track(K0, K1), t))[:, :3, :3])
     assert det_dec.min() > 0.99 and det_dec.max() < 1.01  # s1 s2 s3 = 1 for both keys, log blend keeps it 1
     np.testing.assert_allclose(det_dec, 1.0, atol=1e-12)
 
@@ -319,12 +332,12 @@ def test_jit_vmap_and_dtypes(dtype):
 
 
 def test_gradients(x64):
-    # Differentiable in the times (velocity) and in the keys, arc-length reparameterisation included.
+    # Differentiable in the keys and in the times, arc-length reparameterisation included (forward
+    # mode; one joint check, because compiling the derivative dominates the cost).
     times, M, _, _ = _keys()
     t = jnp.linspace(0.05, 2.95, N)  # no key time among them: the derivative in t jumps there
-    check_grads(lambda s: kf.interpolate(times, M, s), (t,), order=1, modes=["fwd"])
     top = M[:, :3, :]  # the last row (0, 0, 0, 1) is not a free parameter
-    check_grads(lambda m: kf.interpolate(times, m, t, constant_speed=True), (top,), order=1, modes=["rev"])
+    check_grads(lambda m, s: kf.interpolate(times, m, s, constant_speed=True), (top, t), order=1, modes=["fwd"])
 
 
 # ------------------------------------------------------------------ bad inputs

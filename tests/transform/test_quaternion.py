@@ -403,7 +403,8 @@ def test_constant_angular_speed_and_angular_velocity(x64):
         np.testing.assert_allclose(np.linalg.norm(w_world, axis=-1), 2 * np.abs(theta + k * np.pi), rtol=1e-12)
         np.testing.assert_allclose(w_world, jq.rotate(A, w_body), atol=1e-12)
         q, qdot = jax.jvp(lambda s: jq.slerp(A, B, s, k), (T,), (np.ones_like(T),))
-        np.testing.assert_allclose(np.linalg.norm(qdot, axis=-1), np.broadcast_to(np.abs(theta + k * np.pi), T.shape), rtol=1e-11)
+        speed = np.broadcast_to(np.abs(theta + k * np.pi), T.shape)
+        np.testing.assert_allclose(np.linalg.norm(qdot, axis=-1), speed, rtol=1e-11)
         omega = 2 * jq.multiply(qdot, jq.conjugate(q))  # world frame
         np.testing.assert_allclose(omega[..., 0], 0.0, atol=1e-11)
         np.testing.assert_allclose(omega[..., 1:], np.broadcast_to(w_world, omega[..., 1:].shape), atol=1e-11)
@@ -565,10 +566,9 @@ def test_spins_are_kept_down_to_rounding_level_unlike_quatspin_c(x64):
         np.testing.assert_allclose(jq.slerp(A, B, 0.5, 1), A, atol=1e-15)
     # the C code's drop is a jump of the path; ours stays continuous until rounding level
     lo, hi = 1.414e-3, 1.4143e-3  # 1 - cos θ = 1e-6 at θ = 1.41421e-3
-    jump_c = np.linalg.norm(_quatspin_c(0.5, A, [np.cos(hi), 0, np.sin(hi), 0], 1) - _quatspin_c(0.5, A, [np.cos(lo), 0, np.sin(lo), 0], 1))
-    jump_ours = np.linalg.norm(
-        jq.slerp(A, np.array([np.cos(hi), 0, np.sin(hi), 0]), 0.5, 1) - jq.slerp(A, np.array([np.cos(lo), 0, np.sin(lo), 0]), 0.5, 1)
-    )
+    B_hi, B_lo = np.array([np.cos(hi), 0, np.sin(hi), 0]), np.array([np.cos(lo), 0, np.sin(lo), 0])
+    jump_c = np.linalg.norm(_quatspin_c(0.5, A, B_hi, 1) - _quatspin_c(0.5, A, B_lo, 1))
+    jump_ours = np.linalg.norm(jq.slerp(A, B_hi, 0.5, 1) - jq.slerp(A, B_lo, 0.5, 1))
     assert jump_c > 1.0 and jump_ours < 1e-6
 
 
@@ -699,7 +699,10 @@ def test_slerp_gradients(x64):
     rng = np.random.default_rng(34)
     A, B = jnp.asarray(_unit(rng, 3)), jnp.asarray(_unit(rng, 3))
     ks = jnp.array([-1, 0, 2])
-    f = jax.jit(lambda a, b, s: (quat.slerp(a, b, s, ks), quat.slerp_exp(a, b, 1.0 - s, ks), quat.angular_velocity(a, b, ks)))
+    def family(a, b, s):
+        return quat.slerp(a, b, s, ks), quat.slerp_exp(a, b, 1.0 - s, ks), quat.angular_velocity(a, b, ks)
+
+    f = jax.jit(family)
     check_grads(f, (A, B, jnp.array([0.3, 0.7, 1.2])), order=1, modes=["fwd", "rev"])
     wts = jnp.array([0.3, -1.1, 0.7, 2.0])
     x = jnp.concatenate([A[2], B[2], jnp.array([0.7])])

@@ -213,6 +213,37 @@ def test_samplers_are_the_maps_of_uniform_cube():
     assert not np.allclose(np.asarray(rr.arvo_random(key, (10,))), np.asarray(rr.arvo_random(jax.random.key(8), (10,))))
 
 
+def test_threefry_hash_matches_the_reference():
+    # Known-answer vectors of Threefry-2x32-20 (Random123, Salmon et al. 2011), as used by JAX's tests
+    kat = [
+        ((0x00000000, 0x00000000), (0x00000000, 0x00000000), (0x6B200159, 0x99BA4EFE)),
+        ((0xFFFFFFFF, 0xFFFFFFFF), (0xFFFFFFFF, 0xFFFFFFFF), (0x1CB996FC, 0xBB002BE7)),
+        ((0x13198A2E, 0x03707344), (0x243F6A88, 0x85A308D3), (0xC4923A9C, 0x483DF7A0)),
+    ]
+    for key, ctr, want in kat:
+        k = [jnp.uint32(v) for v in key]
+        got = rr._threefry2x32(*k, jnp.uint32(ctr[0]), jnp.uint32(ctr[1]))
+        assert (int(got[0]), int(got[1])) == want
+    # and JAX's own implementation, on random keys and counters
+    from jax.extend.random import threefry_2x32
+
+    ks = jax.random.bits(jax.random.key(30), (2,))
+    cs = jax.random.bits(jax.random.key(31), (2, 4096))
+    ref = np.asarray(threefry_2x32(ks, cs.reshape(-1))).reshape(2, -1)
+    got = np.stack([np.asarray(a) for a in rr._threefry2x32(ks[0], ks[1], cs[0], cs[1])])
+    np.testing.assert_array_equal(got, ref)
+
+
+def test_uniform_cube_key_types():
+    typed, raw = jax.random.key(5), jax.random.PRNGKey(5)
+    np.testing.assert_array_equal(np.asarray(rr.uniform_cube(typed, (8,))), np.asarray(rr.uniform_cube(raw, (8,))))
+    x = np.asarray(rr.uniform_cube(jax.random.key(5, impl="rbg"), (1000,)))  # another generator: jax.random.bits
+    assert x.shape == (1000, 3) and x.min() >= 0 and x.max() < 1
+    np.testing.assert_array_equal(np.asarray(jax.jit(rr.uniform_cube, static_argnums=1)(typed, (8,))), np.asarray(rr.uniform_cube(typed, (8,))))
+    with pytest.raises(ValueError, match="single key"):
+        rr.uniform_cube(jax.random.split(typed, 2), (3,))
+
+
 def independence_pvalue(x):
     """Smallest p-value of two checks that the coordinates are independent: correlations (z-tests)
     and a chi-square test of the 4 x 4 cell counts of (frac(64 x1), x2), which is what bits shared

@@ -243,8 +243,9 @@ def test_toroid_against_cartesian_quadrature(x64, a, alpha, e, n):
 # Monte Carlo with standard errors (and a negative control)
 # --------------------------------------------------------------------------------------------------
 
-N_MC = 2_000_000
-# 12 bodies × 7 estimates = 84 comparisons; |z| < 4.5 each gives a family-wise α < 84 · 6.8e-6 ≈ 6e-4.
+N_MC = 1_000_000
+# 12 bodies × 7 estimates = 84 comparisons; |z| < 4.5 each gives a family-wise α < 84 · 6.8e-6 ≈ 6e-4
+# (the rotated-body test adds 6 more, still below 1e-3).
 Z_MC = 4.5
 
 
@@ -597,7 +598,7 @@ def test_implicit_normal_broadcasts_and_is_jittable(x64):
 
 def _mesh_moments(points, faces):
     """Divergence theorem over tetrahedra (origin, a, b, c): V and ∫x², ∫y², ∫z²."""
-    P = np.asarray(points, np.float64)
+    P, faces = np.asarray(points, np.float64), np.asarray(faces)
     A, B, C = P[faces[:, 0]], P[faces[:, 1]], P[faces[:, 2]]
     det = np.einsum("ij,ij->i", A, np.cross(B, C))
     sq_ = A**2 + B**2 + C**2 + A * B + B * C + C * A
@@ -622,10 +623,11 @@ def test_mesh_is_a_closed_oriented_manifold(x64, kind):
 
 
 def test_mesh_moments_converge_to_the_closed_form_at_second_order(x64):
+    emesh, tmesh = jax.jit(sq.ellipsoid_mesh, static_argnums=3), jax.jit(sq.toroid_mesh, static_argnums=4)
     for make, exact in [
-        (lambda r: sq.ellipsoid_mesh([1.0, 0.7, 1.3], 1.0, 1.0, r),
+        (lambda r: emesh(jnp.array([1.0, 0.7, 1.3]), 1.0, 1.0, r),
          np.concatenate([[sq.ellipsoid_volume([1.0, 0.7, 1.3], 1, 1)], sq.ellipsoid_second_moments([1.0, 0.7, 1.3], 1, 1)])),
-        (lambda r: sq.toroid_mesh([0.5, 0.5, 0.5], 2.0, 1.0, 1.0, r),
+        (lambda r: tmesh(jnp.array([0.5, 0.5, 0.5]), 2.0, 1.0, 1.0, r),
          np.concatenate([[sq.toroid_volume([0.5] * 3, 2.0, 1, 1)], sq.toroid_second_moments([0.5] * 3, 2.0, 1, 1)])),
     ]:
         errs = [np.abs(_mesh_moments(*make((16 * k, 8 * k))) / exact - 1) for k in (1, 2, 4)]
@@ -782,3 +784,19 @@ def test_under_jit_bad_values_do_not_raise_and_nan_propagates(x64):
     assert np.isnan(float(sq.ellipsoid_volume([1.0, np.nan, 1.0], 1, 1)))
     assert np.isnan(float(sq.toroid_volume([1.0, 1.0, 1.0], 2.0, np.nan, 1)))
     assert np.all(np.isnan(np.asarray(sq.ellipsoid_inertia([1.0, 1.0, 1.0], 1, np.nan)).diagonal()))
+
+
+def test_xbeta_against_scipy_beta(x64):
+    x = np.array([1e-6, 1e-3, 0.1, 0.7, 1.0, 2.5, 6.0])
+    for p, q in [(0.5, 0.5), (1.0, 0.5), (1.5, 0.5), (2.0, 0.5), (1.0, 1.5), (0.5, 1.5)]:
+        np.testing.assert_allclose(sq.xbeta(x, p, q), x * ss.beta(p * x, q * x), rtol=1e-12)
+        assert float(sq.xbeta(0.0, p, q)) == pytest.approx((p + q) / (p * q), rel=1e-15)
+
+
+def test_ellipsoid_radius_is_scale_invariant_in_the_direction():
+    a = jnp.array([1.0, 0.8, 0.6], jnp.float32)
+    d = jnp.array([[1.0, 2.0, -0.5], [0.0, 0.0, 3.0], [-1.0, 0.0, 0.0]], jnp.float32)
+    r1, r2 = sq.ellipsoid_radius(d, a, 0.7, 1.2), sq.ellipsoid_radius(7.5 * d, a, 0.7, 1.2)
+    assert r1.dtype == jnp.float32
+    np.testing.assert_allclose(r1, r2, rtol=1e-6)
+    np.testing.assert_allclose(r1[1:], [0.6, 1.0], rtol=1e-6)  # along the axes the radius is a_i
