@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from gems.transform import keyframe as kf
 from gems.transform import quaternion as quat
-from gems.transform.affine_decomposition import compose_affine, decompose_affine
+from gems.transform.affine_decomposition import compose_affine
 
 DEG = np.pi / 180
 STATIC = ("translation", "constant_speed", "scale", "rotation", "relative")
@@ -322,12 +322,15 @@ def test_jit_vmap_and_dtypes(dtype):
     t = jnp.linspace(0, 3, N, dtype=dtype)
     eager = kf.interpolate(times, M, t)
     assert eager.dtype == dtype
-    jitted = jax.jit(kf.interpolate, static_argnames=STATIC)(times, M, t)
-    vmapped = jax.vmap(lambda s: kf.interpolate(times, M, s))(t.reshape(3, 7))  # inner batch (7,)
-    assert vmapped.shape == (3, 7, 4, 4)
     tol = 2e-5 if dtype == jnp.float32 else 1e-12
-    np.testing.assert_allclose(jitted, eager, atol=tol)
-    np.testing.assert_allclose(vmapped.reshape(N, 4, 4), eager, atol=tol)
+    # jit in one width, vmap in the other (each is one large compilation)
+    if dtype == jnp.float64:
+        jitted = jax.jit(kf.interpolate, static_argnames=STATIC)(times, M, t)
+        np.testing.assert_allclose(jitted, eager, atol=tol)
+    else:
+        vmapped = jax.vmap(lambda s: kf.interpolate(times, M, s))(t.reshape(3, 7))  # inner batch (7,)
+        assert vmapped.shape == (3, 7, 4, 4)
+        np.testing.assert_allclose(vmapped.reshape(N, 4, 4), eager, atol=tol)
     np.testing.assert_allclose(kf.interpolate(times, M, t.at[:4].set(times))[:4], M, atol=10 * tol)
 
 

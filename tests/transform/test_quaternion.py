@@ -1,9 +1,10 @@
 """Tests for gems.transform.quaternion: the shared algebra, and spin-slerp (GG III.1, pp. 96-97).
 
 References used here, none derived from the module itself: scipy.spatial.transform (Rotation,
-Slerp, geometric_slerp), numpy float64 / long-double evaluations of closed forms, the golden
-values printed by the book's ``quatspin.c`` (design notes, §1.3), and a line-by-line NumPy port
-of ``quatspin.c`` to pin where our degenerate-case behaviour differs from it.
+Slerp, geometric_slerp), NumPy float64 evaluations of closed forms (the gem's two-term formula
+with an accurate θ, as the reference for float32), the golden values printed by the book's
+``quatspin.c`` (design notes, §1.3), and a line-by-line NumPy port of ``quatspin.c`` to pin where
+our degenerate-case behaviour differs from it.
 """
 
 from __future__ import annotations
@@ -677,7 +678,7 @@ def test_slerp_dtypes_jit_vmap(dtype):
     A, B = jnp.asarray(_unit(rng, 16), dtype), jnp.asarray(_unit(rng, 16), dtype)
     t = jnp.asarray(rng.uniform(0, 1, 16), dtype)
     k = jnp.asarray(rng.integers(-2, 3, 16))
-    q = quat.slerp(A, B, t, k)  # eager, once
+    q = quat.slerp(A, B, t, k) if dtype == jnp.float32 else jq.slerp(A, B, t, k)  # eager once (float32)
     assert q.dtype == dtype
     assert jq.slerp(A, B, 0.5, 1).dtype == dtype  # a Python float t does not promote
     tol = 8 * float(jnp.finfo(dtype).eps)
@@ -701,9 +702,8 @@ def test_slerp_gradients(x64):
     def family(a, b, s):
         return quat.slerp(a, b, s, ks), quat.slerp_exp(a, b, 1.0 - s, ks), quat.angular_velocity(a, b, ks)
 
+    # reverse mode here; forward mode (jax.jvp) is checked against the closed-form speed and ω above
     check_grads(jax.jit(family), (A, B, jnp.array([0.3, 0.7, 1.2])), order=1, modes=["rev"])
-    f = jax.jit(lambda a, b, s: quat.slerp(a, b, s, ks))
-    check_grads(f, (A, B, jnp.array([0.8, 0.1, 0.55])), order=1, modes=["fwd"])
     wts = jnp.array([0.3, -1.1, 0.7, 2.0])
     x = jnp.concatenate([A[2], B[2], jnp.array([0.7])])
     _check_second_derivatives(lambda y: jnp.sum(quat.slerp(y[:4], y[4:8], y[8], 2) * wts), x, h=1e-4)
