@@ -125,6 +125,16 @@ def local_shear_matrix(shear) -> jax.Array:
 # the gem's orthogonalisation, in its own (row-vector) terms
 
 
+def _gram_schmidt_pair(u, v):
+    """First two Gram–Schmidt steps on rows ``u, v``: ``(s1, u*, v·u*, s2, v*)`` (GG III.3, p. 109)."""
+    s1 = jnp.linalg.norm(u, axis=-1)
+    us = u / s1[..., None]
+    vu = _dot(v, us)
+    vp = v - vu[..., None] * us
+    s2 = jnp.linalg.norm(vp, axis=-1)
+    return s1, us, vu, s2, vp / s2[..., None]
+
+
 def _orthogonalize_rowvec(Lrow, method: str):
     """Gram–Schmidt on the rows ``u, v, w`` of a row-vector matrix (GG III.3, p. 109).
 
@@ -144,12 +154,7 @@ def _orthogonalize_rowvec(Lrow, method: str):
         U = U * sgn[..., :, None]
         return jnp.swapaxes(Q, -1, -2), U
     u, v, w = Lrow[..., 0, :], Lrow[..., 1, :], Lrow[..., 2, :]
-    s1 = jnp.linalg.norm(u, axis=-1)
-    us = u / s1[..., None]
-    vu = _dot(v, us)
-    vp = v - vu[..., None] * us
-    s2 = jnp.linalg.norm(vp, axis=-1)
-    vs = vp / s2[..., None]
+    s1, us, vu, s2, vs = _gram_schmidt_pair(u, v)
     wu = _dot(w, us)
     if method == "classical":
         wv = _dot(w, vs)
@@ -476,12 +481,7 @@ def _rank2_core(L, pivot) -> Rank2Factors:
     Pi = jax.nn.one_hot(perm, 3, dtype=L.dtype, axis=-2)  # Pi[..., perm[j], j] = 1, so (L Π)[:, j] = L[:, perm[j]]
     Lrow = jnp.swapaxes(L @ Pi, -1, -2)
     u, v, w = Lrow[..., 0, :], Lrow[..., 1, :], Lrow[..., 2, :]
-    s1 = jnp.linalg.norm(u, axis=-1)
-    us = u / s1[..., None]
-    vu = _dot(v, us)
-    vp = v - vu[..., None] * us
-    s2 = jnp.linalg.norm(vp, axis=-1)
-    vs = vp / s2[..., None]
+    s1, us, vu, s2, vs = _gram_schmidt_pair(u, v)
     ws = jnp.cross(us, vs)
     tan_theta = vu / s2
     eye = jnp.eye(3, dtype=L.dtype)
