@@ -12,7 +12,15 @@ export JAX_PLATFORMS ?= cpu
 export PYVISTA_OFF_SCREEN ?= true
 export PYTHONHASHSEED ?= 0
 
-.PHONY: help env test test-unit test-notebooks book lab bench lock clean
+.PHONY: help env test test-unit test-notebooks test-notebooks-alt execute book lab bench lock clean
+
+# nbval in strict mode: every stored text output of every notebook must reproduce.
+NBVAL := --nbval --nbval-current-env --nbval-sanitize-with nbval_sanitize.cfg --nbval-cell-timeout 600
+# Another XLA CPU code path (no AVX, hence other SIMD widths and no FMA contraction): float32 results round
+# differently there, so a stored output that prints rounding noise fails under it (CONTRIBUTING.md, "outputs").
+ALT_XLA_FLAGS := --xla_cpu_max_isa=SSE4_2
+# Both cores; pytest-xdist sends whole files to one worker, so that a file's JAX compilations are shared.
+XDIST ?= -n 2 --dist loadfile
 
 help:
 	@echo "make test   - run every test (unit tests, benchmarks at tiny size, nbval over every notebook)"
@@ -33,15 +41,22 @@ $(STAMP): pyproject.toml $(LOCK)
 env: $(STAMP)
 
 test: $(STAMP)
-	$(BIN)/python -m pytest tests book --nbval --nbval-current-env \
-		--nbval-sanitize-with nbval_sanitize.cfg --nbval-cell-timeout 600 -p no:cacheprovider
+	$(BIN)/python -m pytest tests book $(NBVAL) $(XDIST) -p no:cacheprovider
 
 test-unit: $(STAMP)
-	$(BIN)/python -m pytest tests -p no:cacheprovider
+	$(BIN)/python -m pytest tests $(XDIST) -p no:cacheprovider
 
 test-notebooks: $(STAMP)
-	$(BIN)/python -m pytest book --nbval --nbval-current-env \
-		--nbval-sanitize-with nbval_sanitize.cfg --nbval-cell-timeout 600 -p no:cacheprovider
+	$(BIN)/python -m pytest book $(NBVAL) $(XDIST) -p no:cacheprovider
+
+# Every notebook again under the other XLA code path (CI runs it; see ALT_XLA_FLAGS above).
+test-notebooks-alt: $(STAMP)
+	XLA_FLAGS="$(ALT_XLA_FLAGS)" $(BIN)/python -m pytest book $(NBVAL) $(XDIST) -p no:cacheprovider
+
+# Re-execute notebooks in place, top to bottom in one kernel: make execute NB="book/part3_modeling/iii_6_*.ipynb"
+execute: $(STAMP)
+	for nb in $(NB); do $(BIN)/jupyter nbconvert --to notebook --execute --inplace \
+		--ExecutePreprocessor.timeout=900 --ExecutePreprocessor.kernel_name=python3 "$$nb" || exit 1; done
 
 book: $(STAMP)
 	$(BIN)/jupyter-book build . --warningiserror --nitpick --keep-going

@@ -14,6 +14,9 @@ exclude_patterns:
   - benchmarks
   - gems
   - requirements
+  - booktools
+  - coursework
+  - "**/*.claims.yaml"
 
 execute:
   # Notebooks are committed executed; nbval (make test) proves the stored outputs reproduce.
@@ -33,6 +36,8 @@ bibtex_bibfiles:
 sphinx:
   extra_extensions:
     - sphinx_exercise
+    - booktools.sphinx_ext       # exercises numbered by chapter ("Exercise III.6.2")
+    - sphinx-mathjax-offline     # MathJax 3 bundled into _static: equations render with no network
   # merge `config` into Jupyter Book's Sphinx settings instead of replacing them key by key, so that the theme
   # options below add to those made from `repository` and `launch_buttons`
   recursive_update: true
@@ -42,6 +47,10 @@ sphinx:
     bibtex_reference_style: author_year
     bibtex_default_style: plain
     nb_output_stderr: remove-warn
+    # Markdown that a cell displays (the claims tables and Errata boxes) is parsed as MyST, like the text cells
+    nb_render_markdown_format: myst
+    # headings get anchors, so that the claims pages can link to a chapter's sections
+    myst_heading_anchors: 3
     html_show_copyright: false
     suppress_warnings: ["mystnb.unknown_mime_type"]
     mathjax3_config:

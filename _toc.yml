@@ -18,6 +18,8 @@ parts:
           - file: book/part3_modeling/iii_6_uniform_random_rotations
           - file: book/part3_modeling/iii_7_bezier_interpolation
           - file: book/part3_modeling/iii_8_superquadrics
+          - file: book/part3_modeling/superquadric_fitting
   - caption: Back matter
     chapters:
+      - file: book/claims
       - file: book/bibliography

@@ -1,8 +1,15 @@
 """Run-wide settings for pytest (unit tests and nbval alike), applied before anything imports JAX or VTK."""
 
 import os
+import pathlib
 
 os.environ.setdefault("JAX_PLATFORMS", "cpu")
 os.environ.setdefault("PYVISTA_OFF_SCREEN", "true")
 if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+# One persistent JAX compilation cache for the test processes and the notebooks' kernels (they inherit the
+# environment), kept in the build folder, never in the home directory.
+os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", str(pathlib.Path(__file__).parent / "_build" / "jax-cache"))
+os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0.05")
+
+pytest_plugins = ["booktools.pytest_plugin"]

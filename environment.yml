@@ -19,11 +19,14 @@ dependencies:
       - jupyter-book>=1.0.2,<2
       - sphinx-exercise>=1.0,<2
       - sphinxcontrib-bibtex>=2.6,<3
+      - sphinx-mathjax-offline>=0.0.2,<0.1
       - ipykernel>=6.29,<8
       - jupyterlab>=4.1,<5
       - pytest>=8,<10
       - pytest-timeout>=2.3,<3
       - nbval>=0.11,<0.12
       - hypothesis>=6.100,<7
+      - pytest-xdist>=3.6,<4
+      - playwright>=1.45,<2
       - nbgrader>=0.9,<0.10
       - -e .

@@ -1,0 +1,141 @@
+"""pytest plugin of the book (loaded by the root ``conftest.py``): the per-chapter test budget and the check that
+every test named as evidence in a claims ledger was run and passed.
+
+Budget. Every test's duration (setup, call and teardown) is charged to a chapter: a notebook cell to the chapter
+whose notebook (or ``extra_pages``) it is, a unit test to the chapter whose ledger lists its file under ``tests``,
+a benchmark run to the chapter that lists the benchmark, and work that a test reports on behalf of chapters
+(``item.user_properties.append(("budget", {"III.6": seconds, ...}))``, as the coursework grader does for its
+batched kernels) to those chapters. The rest is the book's machinery. The run ends with a table of the ten
+slowest chapters and the total, and fails when one chapter took more than ``BUDGET_S`` seconds (90 s; the
+environment variable ``GG3_CHAPTER_BUDGET_S`` can lower it for a stricter check).
+
+Evidence. In a full run (``tests`` and ``book`` collected, no ``-k``/``-m`` selection), every node id that a
+ledger names must have run and passed; a ledger that points at a test that was skipped, deselected, renamed or
+failing fails the run.
+"""
+
+from __future__ import annotations
+
+import collections
+import os
+import pathlib
+import re
+
+import pytest
+
+BUDGET_S = 90.0
+MACHINERY = "(machinery)"
+
+
+def _chapter_maps():
+    from booktools import claims
+
+    files, benches, pages = {}, {}, {}
+    for l in claims.all_ledgers():
+        pages[l.notebook.stem] = l.chapter
+        for p in l.extra_pages:
+            pages[p] = l.chapter
+        for t in l.tests:
+            files.setdefault(t, l.chapter)
+        for b in l.benchmarks:
+            benches.setdefault(b, l.chapter)
+    return files, benches, pages
+
+
+class Budget:
+    def __init__(self, config):
+        self.config = config
+        self.files, self.benches, self.pages = _chapter_maps()
+        self.seconds = collections.defaultdict(float)
+        self.passed: set[str] = set()
+        self.limit = float(os.environ.get("GG3_CHAPTER_BUDGET_S", BUDGET_S))
+
+    def chapter_of(self, nodeid: str) -> str:
+        file, _, rest = nodeid.partition("::")
+        path = pathlib.PurePosixPath(file)
+        if path.suffix == ".ipynb":
+            if path.stem in self.pages:
+                return self.pages[path.stem]
+            m = re.match(r"^([iv]+)_(\d+)_", path.stem)
+            return f"{m.group(1).upper()}.{int(m.group(2))}" if m else MACHINERY
+        if file in self.files:
+            return self.files[file]
+        param = re.search(r"\[(.*)\]$", rest)
+        if param:
+            key = param.group(1)
+            if key in self.benches:
+                return self.benches[key]
+            m = re.match(r"^([iv]+)_(\d+)$", key)
+            if m:
+                return f"{m.group(1).upper()}.{int(m.group(2))}"
+        return MACHINERY
+
+    @pytest.hookimpl
+    def pytest_runtest_logreport(self, report):
+        duration = float(getattr(report, "duration", 0.0) or 0.0)
+        for name, value in getattr(report, "user_properties", ()):
+            if name == "budget" and isinstance(value, dict) and report.when == "setup":
+                for chapter, s in value.items():
+                    self.seconds[chapter] += float(s)
+                    duration -= float(s)
+        self.seconds[self.chapter_of(report.nodeid)] += max(duration, 0.0)
+        if report.when == "call" and report.passed:
+            self.passed.add(report.nodeid)
+
+    def over_budget(self) -> dict[str, float]:
+        return {c: s for c, s in self.seconds.items() if c != MACHINERY and s > self.limit}
+
+    def full_run(self) -> bool:
+        opt = self.config.option
+        if getattr(opt, "keyword", "") or getattr(opt, "markexpr", "") or getattr(opt, "lf", False):
+            return False
+        root = pathlib.Path(str(self.config.rootpath))
+        args = {pathlib.Path(a.split("::")[0]).resolve() for a in self.config.args}
+        return (root / "tests").resolve() in args and (root / "book").resolve() in args
+
+    def missing_evidence(self) -> dict[str, list[str]]:
+        from booktools import claims
+
+        missing = {}
+        for node, ids in claims.evidence_tests().items():
+            if not any(p == node or p.startswith(node + "[") for p in self.passed):
+                missing[node] = ids
+        return missing
+
+    @pytest.hookimpl
+    def pytest_terminal_summary(self, terminalreporter):
+        if not self.seconds:
+            return
+        tr = terminalreporter
+        chapters = sorted(((s, c) for c, s in self.seconds.items() if c != MACHINERY), reverse=True)
+        tr.section("time per chapter (notebook, unit tests, benchmark, grading; summed over workers)")
+        tr.write_line(f"{'chapter':<14}{'seconds':>9}")
+        for s, c in chapters[:10]:
+            flag = "   over the budget!" if s > self.limit else ""
+            tr.write_line(f"{c:<14}{s:>9.1f}{flag}")
+        n = len(chapters)
+        total = sum(self.seconds.values())
+        if n:
+            tr.write_line(f"{'mean':<14}{sum(s for s, _ in chapters) / n:>9.1f}   over {n} chapters")
+        tr.write_line(f"{MACHINERY:<14}{self.seconds.get(MACHINERY, 0.0):>9.1f}")
+        tr.write_line(f"{'total':<14}{total:>9.1f}   (budget: {self.limit:.0f} s a chapter)")
+        if self.full_run():
+            missing = self.missing_evidence()
+            if missing:
+                tr.section("claims ledgers name tests that did not run or did not pass")
+                for node, ids in sorted(missing.items()):
+                    tr.write_line(f"{node}   (evidence for {', '.join(ids)})")
+
+    @pytest.hookimpl(trylast=True)
+    def pytest_sessionfinish(self, session, exitstatus):
+        bad = self.over_budget()
+        if self.full_run() and self.missing_evidence():
+            session.exitstatus = pytest.ExitCode.TESTS_FAILED
+        if bad:
+            session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
+
+def pytest_configure(config):
+    if hasattr(config, "workerinput"):  # an xdist worker: the controller keeps the books
+        return
+    config.pluginmanager.register(Budget(config), "gg3-budget")
