@@ -52,6 +52,10 @@ sphinx:
     # headings get anchors, so that the claims pages can link to a chapter's sections
     myst_heading_anchors: 3
     html_show_copyright: false
+    # the theme's template reads the starting colour mode from here; without it the page starts with an empty
+    # mode, which the theme reports as a console error
+    html_context:
+      default_mode: auto
     suppress_warnings: ["mystnb.unknown_mime_type"]
     mathjax3_config:
       tex:
