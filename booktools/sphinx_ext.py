@@ -1,4 +1,5 @@
-"""Sphinx additions of the book: exercises numbered by chapter ("Exercise III.6.2").
+"""Sphinx additions of the book: exercises numbered by chapter ("Exercise III.6.2"), and two repairs of the
+theme's HTML (a script written twice, navigation toggles without an accessible name).
 
 sphinx-exercise numbers exercises with Sphinx's figure-number machinery, which counts across the whole book
 when the table of contents is not numbered ("Exercise 20" for III.6's first). After Sphinx has assigned the
@@ -33,39 +34,40 @@ def renumber_exercises(app, env):
     return []
 
 
-def dedupe_scripts(app, pagename, templatename, context, doctree):
-    """sphinx-thebe's inline configuration ends up on each page twice (Jupyter Book and the theme both add the
-    extension); the second ``const THEBE_JS_URL`` is a JavaScript error. Keep one copy of every script."""
-    scripts = context.get("script_files")
-    if not scripts:
-        return
-    seen, kept = set(), []
-    for s in scripts:
-        key = (getattr(s, "filename", str(s)), tuple(sorted((k, str(v)) for k, v in getattr(s, "attributes", {}).items())))
-        if key not in seen:
-            seen.add(key)
-            kept.append(s)
-    scripts[:] = kept
-
-
 # The theme's navigation toggles are <summary> elements with only an icon inside: give them a name that a screen
 # reader can say (axe-core's rule summary-name).
 _TOGGLE = '<summary><span class="toctree-toggle" role="presentation">'
 _NAMED_TOGGLE = '<summary aria-label="Show or hide the pages of this section"><span class="toctree-toggle" role="presentation">'
 
 
-def name_toggles(app, exc):
+
+
+def _drop_repeated_inline_scripts(text: str) -> str:
+    """sphinx-thebe's inline configuration is written into the head twice (Jupyter Book and the theme both load
+    the extension); the second ``const THEBE_JS_URL`` is a JavaScript error. Keep the first of identical lines."""
+    seen, out = set(), []
+    for line in text.split("\n"):
+        key = line.strip()
+        if key.startswith("<script>") and key.endswith("</script>"):
+            if key in seen:
+                continue
+            seen.add(key)
+        out.append(line)
+    return "\n".join(out)
+
+
+def polish_html(app, exc):
     if exc is not None or app.builder.format != "html":
         return
     for path in pathlib.Path(app.outdir).rglob("*.html"):
         text = path.read_text(encoding="utf-8")
-        if _TOGGLE in text:
-            path.write_text(text.replace(_TOGGLE, _NAMED_TOGGLE), encoding="utf-8")
+        new = _drop_repeated_inline_scripts(text.replace(_TOGGLE, _NAMED_TOGGLE))
+        if new != text:
+            path.write_text(new, encoding="utf-8")
 
 
 def setup(app):
     # after Sphinx's TocTreeCollector has assigned figure numbers in the same event (priority 500)
     app.connect("env-get-updated", renumber_exercises, priority=900)
-    app.connect("html-page-context", dedupe_scripts, priority=999)
-    app.connect("build-finished", name_toggles)
+    app.connect("build-finished", polish_html)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
