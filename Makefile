@@ -1,5 +1,6 @@
 # Graphics Gems III in JAX — every command creates and reuses a local virtual environment (.venv).
-# Needs only Python >= 3.11 and make.
+# Needs only Python >= 3.11 and make. On a machine with an NVIDIA GPU, `make bench JAX_PLATFORMS=cuda` after
+# `.venv/bin/pip install -e '.[dev,gpu]'` runs the same benchmarks on the GPU (the table names the device).
 
 PYTHON ?= python3
 VENV   ?= .venv
@@ -12,7 +13,7 @@ export JAX_PLATFORMS ?= cpu
 export PYVISTA_OFF_SCREEN ?= true
 export PYTHONHASHSEED ?= 0
 
-.PHONY: help env test test-unit test-notebooks test-notebooks-alt execute book lab bench lock clean
+.PHONY: help env test test-unit test-notebooks test-notebooks-alt execute book claims check-book lab bench lock clean
 
 # nbval in strict mode: every stored text output of every notebook must reproduce.
 NBVAL := --nbval --nbval-current-env --nbval-sanitize-with nbval_sanitize.cfg --nbval-cell-timeout 600
@@ -25,6 +26,10 @@ XDIST ?= -n 2 --dist loadfile
 help:
 	@echo "make test   - run every test (unit tests, benchmarks at tiny size, nbval over every notebook)"
 	@echo "make book   - build the Jupyter Book into _build/html (warnings are errors)"
+	@echo "make check-book - open every built page in headless Chromium and check it (make test does too)"
+	@echo "make claims - rewrite book/claims.md from the chapters' claims ledgers"
+	@echo "make test-notebooks-alt - every notebook again under another XLA CPU code path (CI does)"
+	@echo "make execute NB=path.ipynb - re-execute notebooks in place"
 	@echo "make lab    - open the notebooks in JupyterLab with the gems package importable"
 	@echo "make bench  - run the benchmarks at full size and print the tables"
 	@echo "make assignments [CHAPTERS=\"iii_6 iii_8\"] - student versions (solutions removed) in assignments/"
@@ -59,8 +64,17 @@ execute: $(STAMP)
 		--ExecutePreprocessor.timeout=900 --ExecutePreprocessor.kernel_name=python3 "$$nb" || exit 1; done
 
 book: $(STAMP)
+	$(BIN)/python -m booktools.claims --check
 	$(BIN)/jupyter-book build . --warningiserror --nitpick --keep-going
 	@echo "The book is in _build/html/index.html"
+
+# Rewrite book/claims.md from the chapters' claims ledgers (book/part*/*.claims.yaml).
+claims: $(STAMP)
+	$(BIN)/python -m booktools.claims
+
+# The built book in headless Chromium: math, images, links, solutions, console, accessibility (needs make book).
+check-book: $(STAMP)
+	$(BIN)/python -m pytest tests/browser -p no:cacheprovider
 
 lab: $(STAMP)
 	$(BIN)/jupyter lab book

@@ -72,9 +72,19 @@ def compare(name, size, ours, peer_name, peer, floor, repeats=7, check=None) -> 
     return Row(name, size, median_time(ours, reps), peer_name, median_time(peer, reps), median_time(floor, reps))
 
 
+def device() -> str:
+    """The device JAX computes on, in words (``cpu: 2 cores`` or ``gpu: NVIDIA H100 80GB HBM3``)."""
+    d = jax.devices()[0]
+    if d.platform == "cpu":
+        import os
+
+        return f"cpu: {os.cpu_count()} cores ({jax.default_backend()} backend)"
+    return f"{d.platform}: {getattr(d, 'device_kind', str(d))}"
+
+
 def table(rows: list[Row]) -> str:
     head = f"{'benchmark':<38} {'size':>10} {'ours':>10} {'peer':<34} {'peer time':>10} {'speed-up':>9} {'floor':>10} {'ours/floor':>10}"
-    lines = [head, "-" * len(head)]
+    lines = [f"ours on {device()}; peers on the CPU", head, "-" * len(head)]
     for r in rows:
         lines.append(
             f"{r.name:<38} {r.size:>10} {r.ours_s * 1e3:>8.2f}ms {r.peer_name:<34} {r.peer_s * 1e3:>8.2f}ms"
