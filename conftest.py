@@ -13,3 +13,7 @@ os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", str(pathlib.Path(__file__).pa
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0.05")
 
 pytest_plugins = ["booktools.pytest_plugin"]
+
+# The coursework fixtures are students' notebooks for the grader (some of them hostile), not pages of the book:
+# nbval must not run them.
+collect_ignore_glob = ["tests/coursework/fixtures/*.ipynb"]
