@@ -122,6 +122,18 @@ def _link_problems(page_path: pathlib.Path, root: pathlib.Path, links: list[str]
     return problems
 
 
+def _offline_route(problems: list[str]):
+    # (Playwright passes a route handler with two parameters the request as well: keep it to one.)
+    def route(r):
+        if r.request.url.startswith(("file:", "data:", "blob:", "about:")):
+            r.continue_()
+        else:
+            problems.append(f"network request (the book must read offline): {r.request.url[:120]}")
+            r.abort()
+
+    return route
+
+
 def check_pages(root: pathlib.Path, pages: list[pathlib.Path], axe: bool = True, chromium: str | None = None) -> list[PageReport]:
     """Open each page (paths under ``root``) and list its problems (see the module docstring)."""
     from playwright.sync_api import sync_playwright
@@ -143,14 +155,7 @@ def check_pages(root: pathlib.Path, pages: list[pathlib.Path], axe: bool = True,
             page.on("pageerror", lambda e, pr=problems: pr.append(f"uncaught exception: {str(e)[:200]}"))
             page.on("requestfailed", lambda r, pr=problems: r.url.startswith("file:") and pr.append(f"failed to load: {r.url}"))
 
-            def route(r, pr=problems):
-                if r.request.url.startswith(("file:", "data:", "blob:", "about:")):
-                    r.continue_()
-                else:
-                    pr.append(f"network request (the book must read offline): {r.request.url[:120]}")
-                    r.abort()
-
-            page.route("**/*", route)
+            page.route("**/*", _offline_route(problems))
             page.goto(page_path.as_uri(), wait_until="load")
             info = page.evaluate(_PAGE_JS)
             title = (info["title"] or "").strip()

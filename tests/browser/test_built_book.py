@@ -100,7 +100,7 @@ def test_checker_sees_an_image_without_alt_text(built, chromium, planted):
 def test_checker_sees_raw_tex_when_mathjax_is_not_there(built, chromium, planted):
     # what a reader saw offline when MathJax came from a CDN: the script is not loaded, the TeX stays raw
     def edit(t):
-        t2 = re.sub(r'src="[^"]*mathjax/tex-chtml\.js"', 'src="https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-chtml.js"', t)
+        t2 = re.sub(r'src="[^"]*mathjax/tex-chtml\.js[^"]*"', 'src="https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-chtml.js"', t)
         assert t2 != t, "the page does not load the bundled MathJax"
         return t2
 
