@@ -399,7 +399,7 @@ def book_page(ledgers: list[Ledger] | None = None) -> str:
         "# Claims and errata",
         "",
         "<!-- Generated from the chapters' claims ledgers (book/part*/*.claims.yaml) by",
-        "     `python -m booktools.claims`; `make book` refreshes it and a test fails when it is stale. -->",
+        "     `make claims`; `make book` and tests/test_claims.py fail when it is stale. -->",
         "",
         "Every checkable claim of every gem in this book: a formula, a number, a comparison, a property of the",
         "book's C code. Each has a status and the evidence for it: the test that checks it and the section of the",
