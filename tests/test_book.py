@@ -99,3 +99,13 @@ def test_chapter_follows_the_recipe(path):
         for out in c.get("outputs", [])
     )
     assert has_figure, "at least one figure"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_no_control_characters_in_cells(path):
+    """A single backslash before t, n, r or b in the JSON (LaTeX's \\text, \\nabla, \\rho, \\beta) becomes a
+    control character: the rendered formula breaks silently."""
+    nb = json.loads(path.read_text())
+    for i, c in enumerate(nb["cells"]):
+        bad = sorted({hex(ord(ch)) for ch in "".join(c["source"]) if ord(ch) < 32 and ch != "\n"})
+        assert not bad, f"{path.name}, cell {i}: control characters {bad} (an unescaped backslash?)"

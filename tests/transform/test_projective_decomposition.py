@@ -245,11 +245,24 @@ def test_pure_projective_geometry(x64):
     for c in (-2.0, 0.5, 3.0):  # the level Ω·p + d* = c goes to the level 1 - d*/c + d*
         q = np.asarray(pd.apply_projective(Ms, on_plane(c - dstar, 10)))
         np.testing.assert_allclose(q @ omega + dstar, 1 - dstar / c + dstar, rtol=1e-12)
-    # "Ω·p + d* = signed distance to S" holds only for |Ω| = 1: it is |Ω| times the distance
-    p = rng.normal(size=(10, 3))
-    signed_distance = (p @ omega + dstar) / np.linalg.norm(omega)
-    np.testing.assert_allclose(p @ omega + dstar, np.linalg.norm(omega) * signed_distance)
-    assert not np.allclose(p @ omega + dstar, signed_distance)
+    # "Ω·p + d* = signed distance to S" holds only for |Ω| = 1: it is |Ω| times the distance. The distance
+    # is measured independently: the shortest displacement x with Ω·(p + x) + d* = 0 (minimum-norm least squares)
+    p = rng.normal(size=(10, 3)) * 3
+
+    def distance_to_S(q):
+        x = np.stack([np.linalg.lstsq(omega[None, :], [-dstar - qi @ omega], rcond=None)[0] for qi in q])
+        np.testing.assert_allclose((q + x) @ omega + dstar, 0.0, atol=1e-12)  # the foot lies on S
+        return np.linalg.norm(x, axis=-1) * np.sign(q @ omega + dstar)  # positive on the side where Ω·p + d* > 0
+
+    dist = distance_to_S(p)
+    np.testing.assert_allclose(p @ omega + dstar, np.linalg.norm(omega) * dist, rtol=1e-12)
+    assert np.all(np.abs((p @ omega + dstar) - dist) > 0.1 * np.abs(dist))  # |Ω| = 1.46: the gem's "=" is wrong
+    # the conclusion stands: points at one distance from S go to points at one (new) distance from S
+    for c in (-1.5, 0.4, 2.0):
+        q = np.asarray(pd.apply_projective(Ms, on_plane(c * np.linalg.norm(omega) - dstar, 10)))
+        new = distance_to_S(q)
+        np.testing.assert_allclose(new, new[0], rtol=1e-10)
+        assert not np.isclose(new[0], c)
     # d* = 0: every image lies on the plane Ω·q = 1 (a perspective from the origin)
     Mp = Ms.copy()
     Mp[3, 3] = 0.0
@@ -368,12 +381,13 @@ def test_exact_rational_decompositions_3_and_4():
         assert AE == [0, 0, 0]
         assert all(fdot(omega, p) == 1 for p in pts)
         # the module agrees
-        with jax.enable_x64(True):
+        with jax.enable_x64(True):  # scale=1: the gem's own plane P·N + d = 1
             M = np.array(fT(Mrow), dtype=np.float64)
-            g3 = to_np(pd.perspective_then_affine(M))
-            g4 = to_np(pd.affine_then_perspective(M))
+            g3 = to_np(pd.perspective_then_affine(M, scale=1.0))
+            g4 = to_np(pd.affine_then_perspective(M, scale=1.0))
         np.testing.assert_allclose(g3.eye, [float(x) for x in E], rtol=1e-11, atol=1e-12)
         np.testing.assert_allclose(g3.perspective, np.array(fT(R), dtype=float), rtol=1e-11, atol=1e-11)
+        np.testing.assert_allclose(g3.affine, np.array(fT(A), dtype=float), rtol=1e-15)
         np.testing.assert_allclose(g4.eye, 0.0, atol=1e-11)
 
 
@@ -387,7 +401,7 @@ def test_perspective_then_affine_recovers_a_planted_eye_and_plane(x64):
         q = np.asarray(rng.normal(size=4))
         A = np.asarray(ad.compose_affine(rng.uniform(0.5, 2, 3), rng.normal(size=3) * 0.3, q, rng.normal(size=3)))
         M = A @ R
-        g = to_np(pd.perspective_then_affine(M))
+        g = to_np(pd.perspective_then_affine(M, scale=1.0))  # the gem's plane n·p + d = 1
         assert rel_err(g.affine @ g.perspective, M) < 1e-10
         np.testing.assert_allclose(g.eye, e, rtol=1e-9, atol=1e-9)
         # the plane n·p = c, its equation divided by k = c - e·n (M's last row is R's)
@@ -406,7 +420,7 @@ def test_pure_perspective_is_its_own_perspective_factor(x64):
     for _ in range(5):
         e, nrm, c = rng.normal(size=3) * 2, rng.normal(size=3), rng.normal() + 2.0
         R = np.asarray(pd.perspective_matrix(e, nrm, c)) / (c - e @ nrm)
-        g = to_np(pd.perspective_then_affine(R))
+        g = to_np(pd.perspective_then_affine(R, scale=1.0))
         np.testing.assert_allclose(g.eye, e, rtol=1e-10, atol=1e-10)
         k = c - e @ nrm
         np.testing.assert_allclose(g.plane_normal, nrm / k, rtol=1e-10)
@@ -433,7 +447,9 @@ def test_shadow_projection_decompositions(x64):
     np.testing.assert_allclose(g3.eye, np.linalg.solve(model[:3, :3], light - model[:3, 3]), rtol=1e-12)
     # decomposition 4 is decomposition 2 with d* = 0 (eye at the origin of the affine image)
     g2 = to_np(pd.affine_then_projective(M))
-    np.testing.assert_allclose(g4.perspective, g2.projective, atol=1e-12)
+    s = np.sign(np.linalg.det(M[:3, :3])) * np.linalg.norm(M[3])  # the default plane scale sign(det L) |(n, d)|
+    np.testing.assert_allclose(g4.perspective, s * g2.projective, atol=1e-12)
+    np.testing.assert_allclose(to_np(pd.affine_then_perspective(M, scale=1.0)).perspective, g2.projective, atol=1e-12)
     np.testing.assert_allclose(g4.eye, 0.0, atol=1e-12)
     assert abs(g2.d_star) < 1e-13
 
@@ -453,7 +469,7 @@ def test_perspective_onto_a_plane_through_the_origin_has_singular_l(x64):
 
 def test_decomposition_4_equals_decomposition_2_when_singular(x64):
     M = make_singular(random_projective(10, 64))
-    g4 = to_np(pd.affine_then_perspective(M))
+    g4 = to_np(pd.affine_then_perspective(M, scale=1.0))  # the gem's plane: then the factors are equal
     g2 = to_np(pd.affine_then_projective(M))
     g3 = to_np(pd.perspective_then_affine(M))
     assert rel_err(g4.perspective @ g4.affine, M) < 1e-11
@@ -462,6 +478,11 @@ def test_decomposition_4_equals_decomposition_2_when_singular(x64):
     np.testing.assert_allclose(g4.eye, 0.0, atol=1e-11)
     np.testing.assert_allclose(g4.plane_offset, 1.0, rtol=1e-11)
     np.testing.assert_allclose(g4.plane_normal, g2.omega, rtol=1e-12)
+    # with the default plane (scale |(n, d)|) they are equal up to that scale
+    s = np.sign(np.linalg.det(M[:, :3, :3])) * np.linalg.norm(M[:, 3], axis=-1)
+    g4d = to_np(pd.affine_then_perspective(M))
+    np.testing.assert_allclose(g4d.perspective, s[:, None, None] * g2.projective, atol=1e-10)
+    np.testing.assert_allclose(g4d.affine[:, :3], M[:, :3] / s[:, None, None], rtol=1e-13)
     # the eye is M's null vector and the perspective factor kills it
     np.testing.assert_allclose(np.einsum("bij,bj->bi", M, np.c_[g3.eye, np.ones(64)]), 0.0, atol=1e-11)
 
@@ -494,6 +515,16 @@ def test_bad_inputs(x64):
         pd.perspective_matrix(np.zeros(2), np.ones(3), 1.0)
     with pytest.raises(ValueError, match="p must"):
         pd.apply_projective(np.eye(4), np.zeros(4))
+    with pytest.raises(ValueError, match="lies on the plane"):  # the eye on its own plane: rank 1, no projection
+        pd.perspective_matrix(np.array([1.0, 2.0, -1.0]), np.array([0.0, 0.0, 1.0]), -1.0)
+    with pytest.raises(ValueError, match="lies on the plane"):  # a direction parallel to the plane
+        pd.perspective_matrix(np.array([1.0, 2.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), -1.0)
+    with pytest.raises(ValueError, match="normal must be nonzero"):
+        pd.perspective_matrix(np.array([1.0, 2.0, 3.0]), np.zeros(3), 1.0)
+    R_near = np.asarray(pd.perspective_matrix(np.array([0.3, 0.2, -1.0 + 1e-9]), np.array([0.0, 0.0, 1.0]), -1.0))
+    assert np.linalg.matrix_rank(R_near) == 3  # 1e-9 off the plane is a (badly conditioned) perspective, accepted
+    R_jit = jax.jit(pd.perspective_matrix)(jnp.array([1.0, 2.0, -1.0]), jnp.array([0.0, 0.0, 1.0]), -1.0)
+    assert np.linalg.matrix_rank(np.asarray(R_jit)) <= 1  # under jit: unchecked, the rank-1 matrix comes back
     sing_L = np.eye(4)
     sing_L[2, 2] = 0.0
     sing_L[3, 3] = 0.0
@@ -533,6 +564,194 @@ def test_gradients(x64):
     # jitted (so unchecked): check_grads perturbs M off the singular set
     gh = jax.jit(lambda M: (pd.perspective_then_affine(M).perspective, pd.perspective_then_affine(M).eye, pd.affine_then_perspective(M).perspective))
     check_grads(gh, (Ms,), order=1, modes=("rev",))
+    # structured inputs: the identity and a frustum (zeros, d = 0) for decomposition 2; an axis-aligned shadow
+    # (many zero entries, the default plane scale through safe_norm and sign(det L)) for decompositions 3 and 4
+    check_grads(lambda M: (f(M).omega, f(M).d_star), (jnp.eye(4),), order=1, modes=("fwd", "rev"))
+    frustum = jnp.array([[1.0, 0, 0, 0], [0, 4 / 3, 0, 0], [0, 0, -41 / 39, -20 / 39], [0, 0, -1, 0]])
+    check_grads(lambda M: (f(M).omega, f(M).d_star), (frustum,), order=1, modes=("fwd", "rev"))
+    shadow = pd.perspective_matrix(jnp.array([2.0, 1.0, 6.0]), jnp.array([0.0, 0.0, 1.0]), -1.0)
+    check_grads(gh, (shadow,), order=1, modes=("rev",))
     # Ω = L⁻ᵀ n is linear in n: dΩ/dn = L⁻ᵀ
     J = jax.jacfwd(lambda n: f(M.at[3, :3].set(n)).omega)(M[3, :3])
     np.testing.assert_allclose(np.asarray(J), np.linalg.inv(np.asarray(M[:3, :3])).T, rtol=1e-12)
+
+
+# ---------------------------------------------------------------------------------------------
+# scale: a homogeneous matrix and its multiples (issue 8: the plane n·p + d = 1 compares 1 with entries of M)
+
+
+SCALES = np.r_[10.0 ** np.arange(-12, 13, 3), -(10.0 ** np.arange(-12, 13, 6))]  # a negative multiple is the same map too
+
+
+@pytest.mark.parametrize("which", ["shadow", "random"])
+def test_perspective_decompositions_are_scale_invariant(x64, which):
+    """kM for |k| from 1e-12 to 1e12, either sign: the product is kM to rounding, the eye and the affine factor do not move."""
+    if which == "shadow":  # the reviewer's case: 1e12 S rebuilt with error 2.3e-4 when the plane was n·p + d = 1
+        M0 = np.asarray(pd.perspective_matrix(np.array([2.0, 1.0, 6.0]), np.array([0.0, 0.0, 1.0]), -1.0))
+    else:
+        M0 = make_singular(random_projective(16, 1))[0]
+    ref3, ref4 = to_np(pd.perspective_then_affine(M0)), to_np(pd.affine_then_perspective(M0))
+    for k in SCALES:
+        M = k * M0
+        g3, g4 = to_np(pd.perspective_then_affine(M)), to_np(pd.affine_then_perspective(M))
+        assert rel_err(g3.affine @ g3.perspective, M) < 1e-14, k
+        assert rel_err(g4.perspective @ g4.affine, M) < 1e-14, k
+        np.testing.assert_allclose(g3.eye, ref3.eye, rtol=1e-13, atol=1e-14)
+        np.testing.assert_allclose(g3.affine, ref3.affine, rtol=1e-13, atol=1e-14)
+        np.testing.assert_allclose(g4.affine, ref4.affine, rtol=1e-13, atol=1e-14)
+        assert rel_err(g3.perspective, k * ref3.perspective) < 1e-14
+        assert rel_err(g4.perspective, k * ref4.perspective) < 1e-14
+        np.testing.assert_allclose(g4.eye, 0.0, atol=1e-13 * np.linalg.norm(ref3.eye))
+    # the gem's literal plane n·p + d = 1 (scale=1) is exact at k = 1 and fails at 1e12, which is why it is not the default
+    g = to_np(pd.perspective_then_affine(1e12 * M0, scale=1.0))
+    assert rel_err(g.affine @ g.perspective, 1e12 * M0) > 1e-8
+
+
+def test_the_plane_of_the_perspective_factor(x64):
+    """Default: S is n·p + d = s, s = sign(det L)|(n, d)|; M acts on S as the affine factor; R = perspective_matrix(eye, plane)."""
+    rng = np.random.default_rng(17)
+    for M in make_singular(random_projective(18, 6)) * rng.uniform(-3, 3, size=(6, 1, 1)):
+        L, t, n, d = (np.asarray(x) for x in pd.split_blocks(M))
+        s = np.sign(np.linalg.det(L)) * np.linalg.norm(np.r_[n, d])
+        for scale, want in ((None, s), (1.0, 1.0), (2.5, 2.5)):
+            g = to_np(pd.perspective_then_affine(M, scale=scale))
+            np.testing.assert_allclose(g.plane_normal, n, rtol=1e-13)
+            np.testing.assert_allclose(g.plane_offset, want - d, rtol=1e-12, atol=1e-12 * abs(want))
+            R = np.asarray(pd.perspective_matrix(g.eye, g.plane_normal, g.plane_offset))
+            assert rel_err(R, g.perspective) < 1e-12
+            np.testing.assert_allclose(g.affine[:3], M[:3] / want, rtol=1e-13)  # [[L/s, t/s], [0, 1]]
+            if scale is None:
+                assert np.linalg.det(g.affine) > 0  # the default affine factor preserves orientation
+            p = rng.normal(size=(5, 3))
+            on = p + ((want - d - p @ n) / (n @ n))[:, None] * n  # points of S
+            np.testing.assert_allclose(np.asarray(pd.apply_projective(M, on)), np.asarray(pd.apply_projective(g.affine, on)), rtol=1e-10)
+            h = to_np(pd.affine_then_perspective(M, scale=scale))
+            assert rel_err(h.perspective @ h.affine, M) < 1e-12
+            np.testing.assert_allclose(h.affine, g.affine, rtol=1e-13, atol=1e-15)  # the same affine factor in both orders
+            assert rel_err(np.asarray(pd.perspective_matrix(h.eye, h.plane_normal, h.plane_offset)), h.perspective) < 1e-10
+    with pytest.raises(ValueError, match="scale"):
+        pd.perspective_then_affine(make_singular(random_projective(19, 1))[0], scale=0.0)
+
+
+# ---------------------------------------------------------------------------------------------
+# conditioning (issue 8: decomposition 2 with a nearly singular L; the refusals of decompositions 3/4)
+
+
+def test_condition_number_bounds_the_error_of_decomposition_2(x64):
+    """L = Q diag(1, 1, σ) Qᵀ: the error grows like cond(L) eps, and linear_condition says so beforehand."""
+    rng = np.random.default_rng(20)
+    Q = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    t, n = rng.normal(size=3), rng.normal(size=3)
+    eps = np.finfo(np.float64).eps
+    errs = {}
+    for sigma in 10.0 ** -np.arange(2, 15, 2):
+        M = np.asarray(pd.assemble(Q @ np.diag([1.0, 1.0, sigma]) @ Q.T, t, n, 0.7))
+        cond = float(pd.linear_condition(M))
+        np.testing.assert_allclose(cond, 1 / sigma, rtol=0.05)  # σ_min of the stored L is itself off by ~eps
+        f = to_np(pd.affine_then_projective(M))
+        errs[sigma] = rel_err(f.projective @ f.affine, M)
+        assert errs[sigma] < 10 * cond * eps, (sigma, errs[sigma], cond)
+    assert errs[1e-14] > 1e3 * errs[1e-2]  # the loss is real: without the estimate it would go unseen
+    assert float(pd.linear_condition(np.eye(4))) == 1.0
+    sing = np.eye(4)
+    sing[2, 2] = 0.0
+    assert float(pd.linear_condition(sing)) == np.inf
+    c = np.asarray(pd.linear_condition(random_projective(21, 7)))  # batched, and agrees with numpy
+    np.testing.assert_allclose(c, np.linalg.cond(random_projective(21, 7)[:, :3, :3]), rtol=1e-10)
+
+
+def test_refusals_of_the_perspective_decompositions(x64):
+    """The eye 1e8 away, or within 1e-9 of the plane: L is too ill-conditioned and the refusal says so, with cond(L)."""
+    model = np.asarray(ad.compose_affine(np.array([1.0, 1.5, 0.8]), np.array([0.2, 0.0, 0.0]), np.array([0.95, 0.1, 0.05, 0.3]), np.array([0.5, -0.5, 0.5])))
+    ground = (np.array([0.0, 0.0, 1.0]), -1.0)
+    direction = np.array([0.3, 0.2, 1.0]) / np.linalg.norm([0.3, 0.2, 1.0])
+    for light in (1e8 * direction, np.array([0.3, 0.2, -1.0 + 1e-9])):
+        R = np.asarray(pd.perspective_matrix(light, *ground))
+        M = R @ model
+        k, c = ground[1] - light @ ground[0], ground[1]
+        cond = float(pd.linear_condition(R))
+        assert cond >= max(abs(k / c), abs(c / k)) * (1 - 1e-6)  # the eigenvalues of L are k, k, c
+        assert cond > 1 / np.sqrt(np.finfo(np.float64).eps)
+        for fn in (pd.perspective_then_affine, pd.affine_then_perspective):
+            with pytest.raises(ValueError, match=r"ill-conditioned \(cond\(L\) = \d"):
+                fn(M)
+    # a looser rtol accepts the far light; the product is then as accurate as cond(L) eps allows
+    M = np.asarray(pd.perspective_matrix(1e8 * direction, *ground)) @ model
+    g = to_np(pd.perspective_then_affine(M, rtol=1e-12))
+    assert rel_err(g.affine @ g.perspective, M) < 10 * float(pd.linear_condition(M)) * np.finfo(np.float64).eps
+    np.testing.assert_allclose(model[:3, :3] @ g.eye + model[:3, 3], 1e8 * direction, rtol=1e-6)
+
+
+# ---------------------------------------------------------------------------------------------
+# the camera matrix: RQ, P = λ K [R | t] (Hartley and Zisserman), beside Goldman's factorisations
+
+
+def random_camera(rng):
+    from scipy.spatial.transform import Rotation
+
+    K = np.array([[rng.uniform(300, 900), rng.normal() * 5, rng.uniform(200, 400)],
+                  [0.0, rng.uniform(300, 900), rng.uniform(150, 300)],
+                  [0.0, 0.0, 1.0]])
+    R = Rotation.random(random_state=int(rng.integers(1 << 30))).as_matrix()
+    t = rng.normal(size=3) * 4
+    return K, R, t
+
+
+def test_camera_rq_recovers_k_r_t(x64):
+    rng = np.random.default_rng(22)
+    for _ in range(10):
+        K, R, t = random_camera(rng)
+        lam = rng.choice([-1.0, 1.0]) * 10.0 ** rng.uniform(-6, 6)
+        P = lam * K @ np.c_[R, t]
+        f = to_np(pd.camera_rq(P))
+        np.testing.assert_allclose(f.K, K, rtol=1e-10, atol=1e-9)
+        np.testing.assert_allclose(f.R, R, atol=1e-12)
+        np.testing.assert_allclose(f.t, t, rtol=1e-10, atol=1e-11)
+        np.testing.assert_allclose(f.scale, lam, rtol=1e-11)
+        np.testing.assert_allclose(f.center, -R.T @ t, rtol=1e-10, atol=1e-11)
+        assert rel_err(f.scale * f.K @ np.c_[f.R, f.t], P) < 1e-14
+        assert np.all(np.diag(f.K) > 0) and f.K[2, 2] == 1.0 and np.all(np.tril(f.K, -1) == 0)
+        np.testing.assert_allclose(f.R @ f.R.T, np.eye(3), atol=1e-14)
+        np.testing.assert_allclose(np.linalg.det(f.R), 1.0, rtol=1e-14)
+        np.testing.assert_allclose(P @ np.r_[f.center, 1.0], 0.0, atol=1e-12 * np.abs(P).max())
+
+
+def test_camera_rq_agrees_with_scipy_rq_and_goldman(x64):
+    """scipy.linalg.rq, signs fixed by hand; and the camera centre is Goldman's eye of the 4x4 that repeats P's last row."""
+    rng = np.random.default_rng(23)
+    for _ in range(10):
+        P = rng.normal(size=(3, 4))
+        f = to_np(pd.camera_rq(P))
+        Rs, Qs = scipy.linalg.rq(P[:, :3])
+        D = np.diag(np.sign(np.diag(Rs)))
+        Ks, Qs = Rs @ D, D @ Qs  # positive diagonal; det Qs = sign det H
+        np.testing.assert_allclose(f.K, Ks / Ks[2, 2], rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(f.R, np.sign(np.linalg.det(P[:, :3])) * Qs, atol=1e-12)
+        M4 = np.r_[P, P[2:3]]  # (u, v, w, w): the image on the plane z = 1, a singular 4x4 with L = P[:, :3]
+        g = to_np(pd.perspective_then_affine(M4, rtol=1e-12))
+        np.testing.assert_allclose(g.eye, f.center, rtol=1e-9, atol=1e-12)
+
+
+def test_camera_rq_bad_inputs_batches_and_dtypes(dtype):
+    rng = np.random.default_rng(24)
+    P = jnp.asarray(np.stack([random_camera(rng)[0] @ np.c_[random_camera(rng)[1], rng.normal(size=3)] for _ in range(6)]), dtype)
+    f = pd.camera_rq(P)
+    assert all(a.dtype == dtype for a in f) and f.K.shape == (6, 3, 3) and f.center.shape == (6, 3)
+    tol = 1e-5 if dtype == jnp.float32 else 1e-13
+    assert rel_err(f.scale[:, None, None] * f.K @ jnp.concatenate([f.R, f.t[..., None]], -1), P) < tol
+    g = jax.jit(jax.vmap(pd.camera_rq))(P)
+    for a, b in zip(f, g):
+        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=10 * tol, atol=10 * tol)
+    with pytest.raises(ValueError, match=r"\(\.\.\., 3, 4\)"):
+        pd.camera_rq(np.eye(4))
+    with pytest.raises(ValueError, match="singular"):
+        pd.camera_rq(np.c_[np.ones((3, 3)), np.zeros(3)])
+
+
+def test_camera_rq_gradients(x64):
+    rng = np.random.default_rng(25)
+    _, R, t = random_camera(rng)
+    K = np.array([[1.2, 0.05, 0.3], [0.0, 1.1, 0.2], [0.0, 0.0, 1.0]])  # a well-scaled camera (image units of the focal length)
+    P = jnp.asarray(0.8 * K @ np.c_[R, t])
+    check_grads(lambda P: tuple(jax.jit(pd.camera_rq)(P)), (P,), order=1, modes=("fwd", "rev"), atol=1e-6, rtol=1e-6)
+    check_grads(lambda P: tuple(jax.jit(pd.camera_rq)(P)), (jnp.asarray(np.c_[np.eye(3), np.zeros(3)]),), order=1, modes=("fwd", "rev"), atol=1e-6, rtol=1e-6)
