@@ -74,6 +74,25 @@ def _det3_cols(a, b, c):
     return _dot(a, jnp.cross(b, c))
 
 
+def _norm(x):
+    """Euclidean norm over the last axis without overflow or underflow: ``2^e |x 2^-e|`` with ``2^e ~ max |x_i|``.
+
+    The power of two is exact and held constant for differentiation, so the value is the norm to rounding for
+    any finite ``x`` (squaring ``1e155`` or ``1e-160`` directly gives ``inf`` or loses every digit) and the
+    gradient is the norm's; at ``x = 0`` the value is 0 and the gradient 0 (as :func:`gems.safe_math.safe_norm`).
+    """
+    m = jax.lax.stop_gradient(jnp.max(jnp.abs(x), axis=-1))
+    _, e = jnp.frexp(jnp.where(jnp.isfinite(m), m, 1.0))
+    return jnp.ldexp(safe_norm(jnp.ldexp(x, -e[..., None])), e)
+
+
+def _np_col_norms(A):
+    """Column norms of NumPy matrices ``(..., 3, 3)`` without overflow or underflow (eager checks only)."""
+    m = np.max(np.abs(A), axis=-2, keepdims=True)
+    m = np.where((m > 0) & np.isfinite(m), m, 1.0)
+    return m[..., 0, :] * np.linalg.norm(A / m, axis=-2)
+
+
 def _linear(L, name="L") -> jax.Array:
     L = as_float(L, name)
     check_trailing_shape(L, (3, 3), name)
@@ -127,11 +146,11 @@ def local_shear_matrix(shear) -> jax.Array:
 
 def _gram_schmidt_pair(u, v):
     """First two Gram–Schmidt steps on rows ``u, v``: ``(s1, u*, v·u*, s2, v*)`` (GG III.3, p. 109)."""
-    s1 = jnp.linalg.norm(u, axis=-1)
+    s1 = _norm(u)
     us = u / s1[..., None]
     vu = _dot(v, us)
     vp = v - vu[..., None] * us
-    s2 = jnp.linalg.norm(vp, axis=-1)
+    s2 = _norm(vp)
     return s1, us, vu, s2, vp / s2[..., None]
 
 
@@ -145,7 +164,8 @@ def _orthogonalize_rowvec(Lrow, method: str):
     ``classical`` is the formula the gem prints; ``modified`` subtracts the projections one at a
     time; ``householder`` is LAPACK's Householder QR of ``Lrow.T`` with the signs of the diagonal
     made non-negative. The first two divide by zero on rank-deficient input (NaN); Householder
-    still returns an orthonormal frame, with ``s3 = 0``.
+    still returns an orthonormal frame, with ``s3 = 0``. Every length is taken with :func:`_norm`, so
+    matrices with entries near the overflow or underflow threshold are factored to full precision.
     """
     if method == "householder":
         Q, U = jnp.linalg.qr(jnp.swapaxes(Lrow, -1, -2))
@@ -163,7 +183,7 @@ def _orthogonalize_rowvec(Lrow, method: str):
         wp = w - wu[..., None] * us
         wv = _dot(wp, vs)
         wp = wp - wv[..., None] * vs
-    s3 = jnp.linalg.norm(wp, axis=-1)
+    s3 = _norm(wp)
     ws = wp / s3[..., None]
     z = jnp.zeros_like(s1)
     U = jnp.stack([jnp.stack([s1, vu, wu], -1), jnp.stack([z, s2, wv], -1), jnp.stack([z, z, s3], -1)], -2)
@@ -189,18 +209,23 @@ def _goldman_shears_rowvec(Rrow, U):
     ``H2 = I + tan ψ (w* ⊗ r*)``, ``tan ψ r* = ((w · u*) u* + (w · v*) v*) / s3`` (the book divides
     ``r*`` by ``s2 tan ψ``; only ``s3`` makes ``L = S R H1 H2`` true). Here ``tan ψ >= 0`` and ``r*``
     is the unit vector; when ``w · u* = w · v* = 0`` the shear vanishes and ``r* = u*`` is returned.
+
+    ``H2`` is built from the vector ``tan ψ r* = g / s3`` itself, ``H2 = I + w* ⊗ (g / s3)``, never from
+    ``tan ψ`` and ``r*``: those two are not differentiable where ``g = 0`` (``|g|`` has a kink there and
+    the direction ``g/|g|`` jumps), while ``g / s3`` and hence ``H2`` are smooth everywhere.
     """
     us, vs, ws = Rrow[..., 0, :], Rrow[..., 1, :], Rrow[..., 2, :]
     s2, s3 = U[..., 1, 1], U[..., 2, 2]
     tan_theta = U[..., 0, 1] / s2
     g = U[..., 0, 2][..., None] * us + U[..., 1, 2][..., None] * vs  # (w·u*) u* + (w·v*) v*
-    gn = safe_norm(g)
-    tan_psi = gn / jnp.abs(s3)
-    # r* = g / (s3 tan ψ) = sign(s3) g / |g|; any unit vector of the plane when g = 0.
-    r_star = jnp.where((gn == 0)[..., None], us, jnp.sign(s3)[..., None] * safe_div(g, gn[..., None]))
+    t = g / s3[..., None]  # tan ψ r*, smooth in L
+    tn = _norm(t)
+    tan_psi = tn  # = |g| / |s3|
+    # r* = g / (s3 tan ψ) = t / |t|; any unit vector of the plane when g = 0 (u* is returned).
+    r_star = jnp.where((tn == 0)[..., None], us, safe_div(t, tn[..., None]))
     eye = jnp.eye(3, dtype=Rrow.dtype)
     H1 = eye + tan_theta[..., None, None] * (vs[..., :, None] * us[..., None, :])
-    H2 = eye + tan_psi[..., None, None] * (ws[..., :, None] * r_star[..., None, :])
+    H2 = eye + ws[..., :, None] * t[..., None, :]
     return H1, H2, tan_theta, tan_psi, r_star
 
 
@@ -227,8 +252,10 @@ class LinearFactors(NamedTuple):
         ``h2 = I + tan ψ r* w*ᵀ``.
     tan_theta, tan_psi : (...)
         The tangents of the two shear angles (``tan ψ >= 0``; ``tan θ`` has the sign of ``v·u*``).
+        ``tan ψ`` has a kink where the xz and yz shears both vanish (not differentiable there).
     r_star : (..., 3)
-        Unit direction of the second shear, in the plane of ``u*`` and ``v*``.
+        Unit direction of the second shear, in the plane of ``u*`` and ``v*``; ``u*`` when there is no
+        second shear, so it jumps there (not differentiable; ``h2`` is smooth).
     """
 
     scale: jax.Array
@@ -266,18 +293,27 @@ def _raise_if_singular(scale, L):
 
     ``s_i`` is the part of column ``i`` orthogonal to the columns before it; when it is at the rounding
     level of that column, the column is (numerically) a combination of the previous ones and the
-    shears ``(·)/s_i`` are noise. Badly scaled but regular matrices such as ``diag(1e-8, 1, 1e8)`` pass.
+    shears ``(·)/s_i`` are noise. Badly scaled but regular matrices such as ``diag(1e-8, 1, 1e8)`` pass,
+    and so does any regular matrix times any power of ten that keeps its entries finite and normal: the
+    column norms are taken without squaring the entries (:func:`_np_col_norms`).
     """
     if not is_concrete(L):
         return
     Ln, sn = np.asarray(L), np.abs(np.asarray(scale))
-    tol = 64 * np.finfo(Ln.dtype).eps * np.linalg.norm(Ln, axis=-2)
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):
+        col = _np_col_norms(Ln)
+        tol = 64 * np.finfo(Ln.dtype).eps * col
         bad = np.isfinite(Ln).all((-2, -1)) & ~np.all(sn > tol, axis=-1)
     if np.any(bad):
+        idx = np.argwhere(bad)[0]
+        sb, cb = sn[tuple(idx)], col[tuple(idx)]
+        i = int(np.argmin(np.where(sb > tol[tuple(idx)], np.inf, sb / np.where(cb > 0, cb, 1.0))))
+        where = f" (matrix {tuple(int(k) for k in idx)} of the batch)" if bad.ndim else ""
         raise ValueError(
-            "L is singular to working precision (a Gram-Schmidt length s_i <= 64 eps |column i|): "
-            "the shears would be infinite; use decompose_linear_rank2 for a rank-2 map"
+            f"L is singular to working precision{where}: the Gram-Schmidt length s{i + 1} = {sb[i]:.3g} is at most "
+            f"64 eps |column {i + 1}| = {64 * np.finfo(Ln.dtype).eps * cb[i]:.3g}, so column {i + 1} is a "
+            "combination of the columns before it and the shears would be infinite; "
+            "use decompose_linear_rank2 for a rank-2 map"
         )
 
 
@@ -310,7 +346,9 @@ def decompose_linear(L, *, method: str = "householder", mirror: str = "z") -> Li
     ValueError
         Bad shapes or options; outside ``jit``, an ``L`` that is singular to working precision
         (some ``|s_i| <= 64 eps |column i|``: a column is a combination of the previous ones to
-        rounding error). Under ``jit`` nothing is checked: a rank-deficient ``L`` leaves one
+        rounding error); the message names the length, the bound and the matrix of the batch.
+        Matrices with a NaN or infinite entry are not checked: their factors are NaN or infinite.
+        Under ``jit`` nothing is checked: a rank-deficient ``L`` leaves one
         ``s_i`` at rounding level (or exactly 0) and the shears huge, infinite or NaN; with
         ``householder`` the rotation stays orthogonal, with ``classical``/``modified`` an exactly
         zero length makes it NaN. For rank 2 use :func:`decompose_linear_rank2`.
@@ -325,7 +363,14 @@ def decompose_linear(L, *, method: str = "householder", mirror: str = "z") -> Li
     (``s2`` for ``s3``); see the chapter. The factorisation is not unique: another order of the
     columns gives other factors (p. 112).
 
-    Differentiable wherever ``L`` is nonsingular (the QR factor is smooth there).
+    Differentiable wherever ``L`` is nonsingular (the QR factor is smooth there): ``scale``,
+    ``rotation``, ``shear``, ``h1``, ``h2`` and ``tan_theta`` everywhere, also at the identity and
+    wherever a shear vanishes (tested there against central differences). ``tan_psi = |g|/|s3|`` and
+    the unit direction ``r_star = g/|g|`` (``g = (w·u*)u* + (w·v*)v*``) are not differentiable where
+    ``g = 0`` (a kink and a jump; there ``r_star = u*`` and JAX returns the zero subgradient of
+    ``tan_psi``); ``h2`` is built from ``g/s3`` directly and stays smooth. Lengths are computed
+    without squaring the raw entries, so ``c L`` factors exactly like ``L`` (scales times ``c``) for any
+    ``c`` that keeps the entries finite and normal (``1e-300`` to ``1e300`` in float64).
 
     Examples
     --------
@@ -451,9 +496,12 @@ def decompose_linear_rank2(L, *, pivot: bool = True, rtol=None) -> Rank2Factors:
     ``w* = u* × v*``, ``S = diag(s1, s2, 1)`` and ``P = I - (w* - w) w*ᵀ`` (the transpose of the gem's
     ``I - w* ⊗ (w* - w)``), so ``P w* = w`` and ``P`` fixes the plane of ``u*, v*``. Because
     ``w · w* = 0`` for rank 2, ``P² = P``; for a full-rank matrix the same formulas still multiply back
-    to ``L`` but ``P`` is then no projection. Under ``jit`` nothing is checked: a rank-0 or rank-1
-    ``L`` (or ``pivot=False`` with ``u ∥ v``) makes ``s2`` zero or a rounding error, and the shear
-    ``h`` NaN or meaninglessly large.
+    to ``L`` but ``P`` is then no projection. ``P`` mixes the unit vector ``w*`` with ``w``, so the
+    product ``P H R S`` reproduces ``L`` only to about ``eps · max(1, |w|) · max(1, |L|)`` in absolute terms:
+    for a matrix far from unit size (``|L| = 1e155`` or ``1e-160``) the other factors are accurate (they
+    scale exactly) but the product is not; factor ``L / c`` and scale ``S`` instead. Under ``jit`` nothing
+    is checked: a rank-0 or rank-1 ``L`` (or ``pivot=False`` with ``u ∥ v``) makes ``s2`` zero or a
+    rounding error, and the shear ``h`` NaN or meaninglessly large.
     """
     L = _linear(L)
     if is_concrete(L):
@@ -464,8 +512,8 @@ def decompose_linear_rank2(L, *, pivot: bool = True, rtol=None) -> Rank2Factors:
         ok = (sv[..., 2] <= tol * sv[..., 0]) & (sv[..., 1] > tol * sv[..., 0])
         bad = finite & ~ok
         if np.any(bad):
-            first = np.round(sv[bad][0], 6).tolist()
-            raise ValueError(f"L must have rank 2 (σ3 <= {tol:g}·σ1 < σ2); got singular values {first}")
+            first = ", ".join(f"{x:.3g}" for x in sv[bad][0])
+            raise ValueError(f"L must have rank 2 (σ3 <= {tol:.3g}·σ1 < σ2); got singular values ({first})")
     return _rank2_core(L, bool(pivot))
 
 
@@ -473,7 +521,11 @@ def decompose_linear_rank2(L, *, pivot: bool = True, rtol=None) -> Rank2Factors:
 def _rank2_core(L, pivot) -> Rank2Factors:
     Lrow_all = jnp.swapaxes(L, -1, -2)
     if pivot:
-        cols = [Lrow_all[..., i, :] for i in range(3)]
+        # choose the pair on L / 2^e (exact, same choice) so that the cross products neither overflow nor underflow
+        m = jnp.max(jnp.abs(L), axis=(-2, -1))
+        _, e = jnp.frexp(jnp.where(jnp.isfinite(m), m, 1.0))
+        Ls = jax.lax.stop_gradient(jnp.ldexp(Lrow_all, -e[..., None, None]))
+        cols = [Ls[..., i, :] for i in range(3)]
         crosses = jnp.stack([safe_norm(jnp.cross(cols[i], cols[j])) for i, j, _ in _PAIRS], -1)
         perm = jnp.asarray(_PAIRS)[jnp.argmax(crosses, axis=-1)]
     else:

@@ -595,24 +595,150 @@ def test_jit_vmap_and_dtypes(dtype):
             assert g.scale.dtype == dtype and rel_err(compose_linear(g.scale, g.shear, g.rotation), L) < 10 * tol
 
 
-@pytest.mark.parametrize("method", ad.METHODS)
-def test_gradients(x64, method):
-    L = jnp.asarray(random_linear(15, 1)[0])
-    A = jnp.asarray(homog(np.asarray(L), np.array([1.0, -2.0, 0.5]))[:3])  # the 3 x 4 form: every entry is free
-    f = jax.jit(lambda A: ad.decompose_affine(A, method=method))
-    if method == "householder":  # the default: every output, both modes
-        check_grads(f, (A,), order=1, modes=("fwd", "rev"))
-    else:
-        check_grads(lambda L: _dlin(L, method=method)[:3], (L,), order=1, modes=("rev",))  # scale, rotation, shear
-    # closed form: s1 = |u|, so ds1/du = u* (and s1 does not depend on v, w)
-    g = np.asarray(jax.grad(lambda L: _dlin(L, method=method).scale[0])(L))
-    np.testing.assert_allclose(g[:, 0], np.asarray(L[:, 0]) / np.linalg.norm(L[:, 0]), rtol=1e-12)
-    np.testing.assert_allclose(g[:, 1:], 0.0, atol=1e-15)
+def test_gradients(x64):
+    """The public affine interface, every output (quaternion and translation included), both modes. The three
+    methods' linear factors are checked against central differences in the structured-matrix test below."""
+    L = random_linear(15, 1)[0]
+    A = homog(L, np.array([1.0, -2.0, 0.5]))[:3]  # the 3 x 4 form: every entry is free
+    f = jax.jit(ad.decompose_affine)
+    fwd, rev = jax.jit(jax.jacfwd(f))(jnp.asarray(A)), jax.jit(jax.jacrev(f))(jnp.asarray(A))
+    h, num = 1e-6, []
+    for i in range(3):
+        for j in range(4):
+            E = np.zeros((3, 4))
+            E[i, j] = h
+            num.append([(np.asarray(p) - np.asarray(m)) / (2 * h) for p, m in zip(f(A + E), f(A - E))])
+    for k, key in enumerate(ad.AffineFactors._fields):
+        want = np.stack([n[k] for n in num], -1).reshape(np.shape(fwd[k]))
+        for mode, got in (("jacfwd", fwd[k]), ("jacrev", rev[k])):
+            err = np.max(np.abs(np.asarray(got) - want))
+            assert err < 1e-7, f"{mode} of {key} is off by {err:.3g}"
 
 
 def test_gradients_rank2(x64):
     L = jnp.asarray(_rank2(16, 1)[0])
     check_grads(lambda L: _drank2(L).h, (L,), order=1, modes=("rev",))
+
+
+# Structured inputs: the identity, shear-free scales, a pure xy shear (xz = yz = 0 in all three), a reflection,
+# a matrix whose first two columns are orthogonal but w is not, and a generic one.
+STRUCTURED = {
+    "identity": np.eye(3),
+    "scales": np.diag([2.0, 1.0, 0.5]),
+    "xy-shear": np.array([[1.0, 0.3, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]),
+    "mirror": np.diag([1.0, 1.0, -1.0]),
+    "yz-shear": np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.4], [0.0, 0.0, 1.0]]),
+    "generic": np.array([[1.2, 0.9, -0.3], [0.4, 1.1, 0.8], [-0.5, 0.3, 1.4]]),
+}
+SMOOTH_FACTORS = ("scale", "rotation", "shear", "h1", "h2", "tan_theta")  # differentiable at every nonsingular L
+
+
+def _central_jacobian(f, L, h=1e-6):
+    """d f / d L by central differences, shape f(L).shape + (3, 3)."""
+    cols = []
+    for i in range(3):
+        for j in range(3):
+            E = np.zeros((3, 3))
+            E[i, j] = h
+            cols.append((np.asarray(f(L + E)) - np.asarray(f(L - E))) / (2 * h))
+    return np.stack(cols, -1).reshape(np.shape(f(L)) + (3, 3))
+
+
+@pytest.mark.parametrize("method", ad.METHODS)
+def test_gradients_of_every_factor_at_structured_matrices(x64, method):
+    """jacfwd and jacrev of every smooth factor against central differences, at the identity, at zero shear,
+    at xz = yz = 0 (where a direction-based H2 = I + tan(psi) r* w*^T has the wrong derivative) and elsewhere."""
+    smooth = lambda L: tuple(getattr(_dlin(L, method), k) for k in SMOOTH_FACTORS)  # noqa: E731
+    jf, jr = jax.jit(jax.jacfwd(smooth)), jax.jit(jax.jacrev(smooth))
+    for name, L in STRUCTURED.items():
+        fwd, rev = jf(jnp.asarray(L)), jr(jnp.asarray(L))
+        # closed form: s1 = |u|, so d s1 / d u = u* and s1 does not depend on v, w
+        ds1 = np.asarray(rev[0])[0]
+        np.testing.assert_allclose(ds1[:, 0], L[:, 0] / np.linalg.norm(L[:, 0]), rtol=1e-12)
+        np.testing.assert_allclose(ds1[:, 1:], 0.0, atol=1e-15)
+        for k, key in enumerate(SMOOTH_FACTORS):
+            num = _central_jacobian(lambda A: smooth(jnp.asarray(A))[k], L)
+            for mode, got in (("jacfwd", fwd[k]), ("jacrev", rev[k])):
+                err = np.max(np.abs(np.asarray(got) - num))
+                assert err < 1e-7, f"{method}, {name}: {mode} of {key} is off by {err:.3g}"
+
+
+def test_tan_psi_and_r_star_are_not_differentiable_where_the_xz_yz_shear_vanishes(x64):
+    """Where (w.u*) = (w.v*) = 0, tan(psi) = |g|/|s3| has a kink and the unit direction r* jumps (documented):
+    the one-sided derivatives of tan(psi) are +1 and -1 along L[0, 2], and r* flips from u* to -u*."""
+    f = jax.jit(lambda L: _dlin(L)[6:8])  # tan_psi, r_star
+    h = 1e-7
+    for L in (np.eye(3), np.diag([2.0, 1.0, 0.5])):
+        E = np.zeros((3, 3))
+        E[0, 2] = h
+        (t0, r0), (tp, rp), (tm, rm) = (tuple(map(np.asarray, f(jnp.asarray(A)))) for A in (L, L + E, L - E))
+        s3 = L[2, 2]
+        np.testing.assert_allclose([(tp - t0) / h, (tm - t0) / -h], [1 / s3, -1 / s3], rtol=1e-6)
+        np.testing.assert_allclose(rp, [1.0, 0.0, 0.0], atol=1e-9)
+        np.testing.assert_allclose(rm, [-1.0, 0.0, 0.0], atol=1e-9)
+        np.testing.assert_allclose(r0, [1.0, 0.0, 0.0], atol=1e-15)  # the documented choice r* = u* at g = 0
+        # yet h2 = I + tan(psi) r* w*^T is smooth across it (the product of the two kinks)
+        f2 = lambda A: np.asarray(_dlin(jnp.asarray(A)).h2)  # noqa: E731
+        dh2 = (f2(L + E) - f2(L - E)) / (2 * h)
+        np.testing.assert_allclose(dh2, np.outer([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]) / s3, atol=1e-6)
+
+
+B_SCALED = np.array([[1.0, 0.2, 0.3], [0.1, 1.0, 0.4], [0.0, 0.3, 1.0]])
+
+
+@pytest.mark.parametrize("c", [1e-300, 1e-160, 1e-100, 1e100, 1e155, 1e300])
+def test_extreme_scales_are_accepted_and_scale_exactly(x64, c):
+    """Regression: the singularity check and the Gram-Schmidt norms squared entries without rescaling, so
+    1e155 B was refused by every method and 1e-160 B by classical Gram-Schmidt. The factors of c B are those of
+    B with the scales multiplied by c, for every method."""
+    for method in ad.METHODS:
+        ref = dlin(B_SCALED, method)
+        f = jax.tree.map(np.asarray, ad.decompose_linear(c * B_SCALED, method=method))  # eager: with the check
+        np.testing.assert_allclose(f.scale / c, ref.scale, rtol=1e-14)
+        for key in ("rotation", "shear", "h1", "h2", "tan_theta", "tan_psi", "r_star"):
+            np.testing.assert_allclose(getattr(f, key), getattr(ref, key), rtol=1e-13, atol=1e-14, err_msg=key)
+        assert rel_err(np.asarray(ad.compose_linear(f.scale, f.shear, f.rotation)) / c, B_SCALED) < 1e-14
+        ad.decompose_affine(homog(c * B_SCALED, np.ones(3)), method=method)
+    # negative control: a singular matrix at the same scale is still refused
+    S = c * np.stack([B_SCALED[:, 0], B_SCALED[:, 1], B_SCALED[:, 0] - 2 * B_SCALED[:, 1]], -1)
+    with pytest.raises(ValueError, match="singular"):
+        ad.decompose_linear(S)
+
+
+@pytest.mark.parametrize("c", [1e-30, 1e30])
+def test_extreme_scales_float32(c):
+    """In float32 squares over- and underflow already beyond about 1e19 and 1e-19."""
+    B = jnp.asarray(c * B_SCALED, dtype=jnp.float32)
+    ref = dlin(jnp.asarray(B_SCALED, dtype=jnp.float32))
+    for method in ad.METHODS:
+        f = jax.tree.map(np.asarray, ad.decompose_linear(B, method=method))
+        np.testing.assert_allclose(f.scale / c, ref.scale, rtol=1e-5)
+        np.testing.assert_allclose(f.shear, ref.shear, rtol=1e-5, atol=1e-6)
+        np.testing.assert_allclose(f.rotation, ref.rotation, atol=1e-6)
+
+
+def test_rank2_extreme_scales(x64):
+    L = _rank2(17, 1)[0]
+    ref = drank2(L)
+    for c in (1e-160, 1e155):
+        g = jax.tree.map(np.asarray, ad.decompose_linear_rank2(c * L))
+        np.testing.assert_array_equal(g.permutation, ref.permutation)
+        np.testing.assert_allclose(g.scale[:2] / c, ref.scale[:2], rtol=1e-13)
+        np.testing.assert_allclose(g.rotation, ref.rotation, atol=1e-13)
+        np.testing.assert_allclose(g.h, ref.h, atol=1e-12)
+        # P = I - (w* - w) w*^T mixes the unit w* with w, so the product P H R S is exact only up to about
+        # eps max(1, |w|) max(1, |L|) (documented): far from unit scale the factors stay right, the product does not
+        LP, got = c * L @ g.permutation, g.projection @ g.h @ g.rotation * g.scale[None, :]
+        bound = 1e-14 * max(1.0, np.abs(LP[:, 2]).max()) * max(1.0, np.abs(LP).max())
+        assert np.max(np.abs(got - LP)) < bound
+
+
+def test_error_messages_keep_small_numbers(x64):
+    """Regression: the rank-2 message rounded sigma2 = 1e-8 to '0.0'."""
+    with pytest.raises(ValueError, match=r"1e-08"):
+        ad.decompose_linear_rank2(np.diag([1e8, 1e-8, 0.0]))
+    with pytest.raises(ValueError, match=r"s3 = 0 .*column 3"):
+        ad.decompose_linear(np.diag([1.0, 1.0, 0.0]))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -665,3 +791,40 @@ def test_bad_inputs():
     # NaN propagates instead of raising
     out = ad.decompose_linear(jnp.full((3, 3), jnp.nan))
     assert np.all(np.isnan(np.asarray(out.scale)))
+
+
+def test_world_axis_product_needs_an_orthogonal_frame(x64):
+    """Gram-Schmidt reproduces L = R N S to rounding whatever the frame's orthogonality, but Goldman's world-axis
+    product H2 H1 R S = R N (R^T R) S also needs R^T R = I: the non-default methods lose it at kappa ~ 3e7."""
+    L = np.array([[1.0, 1.0, 1.0], [1e-7, 0.0, 0.0], [0.0, 1e-7, 0.0]])
+    for method in ad.METHODS:
+        f = dlin(L, method)
+        assert np.max(np.abs(np.asarray(compose_linear(f.scale, f.shear, f.rotation)) - L)) < 1e-14
+        world = np.max(np.abs(f.h2 @ f.h1 @ f.rotation * f.scale[None, :] - L))
+        if method == "householder":
+            assert world < 1e-14
+        else:
+            assert world > 1e-3, (method, world)
+
+
+def test_the_singular_affine_factors_have_rank_two(x64):
+    """p. 116 lists two scales, two shears, a rotation, an orthogonal projection and a translation for 'every singular
+    affine map': with nonzero scales that product always has rank exactly 2, so ranks 0 and 1 are not covered."""
+    rng = np.random.default_rng(18)
+    for _ in range(20):
+        s = rng.uniform(0.1, 5, size=3) * rng.choice([-1, 1], size=3)
+        S = np.diag([s[0], s[1], 1.0])  # the gem's two scales
+        n, d = rng.normal(size=(2, 3))
+        d -= (d @ n) / (n @ n) * n
+        n, d = n / np.linalg.norm(n), d / np.linalg.norm(d)
+        H = np.eye(3) + rng.normal() * np.outer(d, n)  # shear with normal n along d (shear_matrix's form)
+        H2 = np.eye(3) + rng.normal() * np.outer(n, d)
+        R, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        R *= np.sign(np.linalg.det(R))  # a rotation
+        m = rng.normal(size=3)
+        O = np.eye(3) - np.outer(m, m) / (m @ m)  # orthogonal projection onto a plane
+        L = O @ H2 @ H @ R @ S
+        assert np.linalg.matrix_rank(L) == 2
+    # and the module refuses a rank-1 map instead of returning such factors (eagerly)
+    with pytest.raises(ValueError, match="rank 2"):
+        ad.decompose_linear_rank2(np.outer([1.0, 2.0, -1.0], [0.5, 0.5, 1.0]))
