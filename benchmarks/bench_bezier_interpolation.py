@@ -12,7 +12,12 @@ The job: ``n`` point sets of ``k + 1`` points in 3-D; find each interpolating B�
   (a GEMM); jitted, float32.
 * peer: ``scipy.linalg.solve`` with the Bernstein matrix for all ``3 n`` right-hand sides at once,
   then one ``scipy.interpolate.BPoly`` holding every curve (coefficients ``(k+1, 1, n, 3)``),
-  evaluated at the ``m`` parameters, float64 (scipy's only choice).
+  evaluated at the ``m`` parameters, float64 (scipy's only choice). This is what a scipy user writes;
+  it pays for a factorization the gem's table avoids and for float64.
+* a second peer, for the third row: the same algorithm as ours in NumPy, float32: the ``(m, k+1)``
+  product of the basis at the parameters and the exact ``M⁻¹`` precomputed once (outside the timing),
+  then one BLAS product with all ``3 n`` data columns. It separates what the algorithm gains (rows 1-2
+  against scipy) from what JAX's compilation gains (row 3).
 * floor: read ``V`` and ``t``, write an ``(n, m, 3)`` array.
 """
 
@@ -27,7 +32,7 @@ import scipy.linalg
 from scipy.interpolate import BPoly
 
 from benchmarks._harness import compare, copy_floor
-from gems.transform.bezier_interpolation import bernstein_basis, de_casteljau, interpolating_control_points
+from gems.transform.bezier_interpolation import bernstein_basis, de_casteljau, interpolating_control_points, inverse_matrix
 
 SIZES = {"tiny": (16, 8, 7), "full": (20_000, 64, 7)}  # (curves n, parameters m, degree k)
 
@@ -55,6 +60,13 @@ def run(size: str = "full"):
         P = scipy.linalg.solve(M, rhs).reshape(k + 1, 1, n, 3)
         return np.moveaxis(BPoly(P, [0.0, 1.0])(t64), 0, 1)  # (m, n, 3) -> (n, m, 3)
 
+    BMinv = np.asarray(bernstein_basis(k, t) @ inverse_matrix(k, jnp.float32), np.float32)  # (m, k+1)
+    V32 = np.asarray(V)
+
+    def numpy_fn():
+        cols = np.moveaxis(V32, 1, 0).reshape(k + 1, n * 3)
+        return np.ascontiguousarray(np.moveaxis((BMinv @ cols).reshape(m, n, 3), 0, 1))  # (n, m, 3)
+
     def check(a, b):
         np.testing.assert_allclose(np.asarray(a), b, atol=2e-4 * max(1.0, float(np.abs(b).max())))
 
@@ -67,5 +79,9 @@ def run(size: str = "full"):
         compare(
             f"III.7 Bézier interp. k={k} basis matrix",
             size, lambda: ours_basis_fn(V, t), "scipy solve + BPoly", peer_fn, floor, check=check,
+        ),
+        compare(
+            f"III.7 Bézier interp. k={k} basis matrix",
+            size, lambda: ours_basis_fn(V, t), "numpy B M^-1 product (f32)", numpy_fn, floor, check=check,
         ),
     ]

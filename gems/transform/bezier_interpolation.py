@@ -18,13 +18,16 @@ This module provides
 * the exact inverse in rational arithmetic (:func:`exact_inverse`) and in the layout of the
   gem's C tables (:func:`integer_table`: per row, the common denominator then the numerators);
 * the interpolating control polygon (:func:`interpolating_control_points`): the exact table for the
-  gem's nodes, a linear solve for any other nodes;
+  gem's nodes, a linear solve for any other nodes, with the condition number of that solve
+  (:func:`condition_number`) and a warning (:class:`IllConditionedWarning`) when it is too large for
+  the working precision;
 * evaluation by de Casteljau's algorithm (:func:`de_casteljau`), the derivative curve
   (:func:`hodograph`) and the two steps in one (:func:`interpolate`).
 
-Every array function is jit-able, vmap-able and differentiable, in float32 and float64. The
-rational functions (:func:`exact_inverse`, :func:`integer_table`) are plain Python (cached) and are
-not traced.
+Every array function is jit-able, vmap-able and differentiable, in float32 and float64. Points
+have shape ``(..., k + 1, d)``; a 1-D array ``(k + 1,)`` is one scalar curve (``d = 1`` without the
+axis), and the results then have no coordinate axis either. The rational functions
+(:func:`exact_inverse`, :func:`integer_table`) are plain Python (cached) and are not traced.
 
 References: Elber, "Interpolation using Bézier curves", GG III.7 (pp. 133–136); Goldman, "Some
 properties of Bézier curves", Graphics Gems (1990), pp. 587–593; the gem's C code ``bzrinter.c``.
@@ -34,6 +37,7 @@ from __future__ import annotations
 
 import functools
 import math
+import warnings
 from collections.abc import Sequence
 from fractions import Fraction
 
@@ -41,9 +45,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from gems._validate import as_float, check_integer, check_trailing_shape, check_values
+from gems._validate import as_float, check_integer, check_trailing_shape, is_concrete
 
 __all__ = [
+    "IllConditionedWarning",
     "bernstein_basis",
     "bernstein_matrix",
     "equispaced_nodes",
@@ -52,6 +57,7 @@ __all__ = [
     "integer_table",
     "inverse_matrix",
     "interpolating_control_points",
+    "condition_number",
     "de_casteljau",
     "hodograph",
     "interpolate",
@@ -68,13 +74,32 @@ def _degree(k, name: str = "k") -> int:
     return k
 
 
-def _points(P, name: str) -> jax.Array:
+class IllConditionedWarning(UserWarning):
+    """The interpolation system ``M(nodes) P = V`` is too ill-conditioned for the working precision.
+
+    Raised (as a warning) by :func:`interpolating_control_points` when it is called eagerly with explicit
+    nodes and ``condition_number(nodes) * eps > WARN_RELATIVE_ERROR``: the computed control points may then
+    be wrong in their second significant digit or worse (typically because two nodes nearly coincide).
+    Turn it into an error with ``warnings.simplefilter("error", IllConditionedWarning)``.
+    """
+
+
+#: :func:`interpolating_control_points` warns when ``cond_2(M) * eps`` (the bound on the relative error
+#: of the solve) exceeds this.
+WARN_RELATIVE_ERROR = 1e-2
+
+
+def _points(P, name: str) -> tuple[jax.Array, bool]:
+    """``P`` as a float array ``(..., k + 1, d)``, and whether it came as one scalar curve ``(k + 1,)``."""
     P = as_float(P, name)
+    scalar = P.ndim == 1
+    if scalar:
+        P = P[:, None]
     if P.ndim < 2:
-        raise ValueError(f"{name} must have shape (..., k + 1, d), got {tuple(P.shape)}")
+        raise ValueError(f"{name} must have shape (..., k + 1, d) or (k + 1,), got {tuple(P.shape)}")
     if P.shape[-2] < 2:
         raise ValueError(f"{name} must hold at least 2 points (degree >= 1) along axis -2, got shape {tuple(P.shape)}")
-    return P
+    return P, scalar
 
 
 # --------------------------------------------------------------------------------------------
@@ -264,28 +289,47 @@ def interpolating_control_points(V, nodes=None) -> jax.Array:
 
     Parameters
     ----------
-    V : array_like, shape ``(..., k + 1, d)``
-        The points to interpolate, ``k >= 1``; batch dimensions lead. For scalar data use ``d = 1``.
+    V : array_like, shape ``(..., k + 1, d)`` or ``(k + 1,)``
+        The points to interpolate, ``k >= 1``; batch dimensions lead. A 1-D array is one scalar
+        curve (the same as ``V[:, None]``, with the coordinate axis dropped from the result).
     nodes : array_like, shape ``(..., k + 1)``, optional
-        Distinct parameters ``t_j`` at which the curve must pass through ``V_j`` (broadcast against
-        the batch of ``V``). The default is the gem's ``j / k``.
+        Distinct, finite parameters ``t_j`` at which the curve must pass through ``V_j`` (broadcast
+        against the batch of ``V``). The default is the gem's ``j / k``.
 
     Returns
     -------
-    jax.Array, shape ``(..., k + 1, d)``
-        ``P`` with ``de_casteljau(P, t_j) = V_j`` for every ``j`` (up to rounding, which grows with
-        the condition number of ``M``: about ``2.6^k``).
+    jax.Array, shape ``(..., k + 1, d)`` (``(..., k + 1)`` for 1-D ``V``)
+        ``P`` with ``de_casteljau(P, t_j) = V_j`` for every ``j``.
+
+    Warns
+    -----
+    IllConditionedWarning
+        Called eagerly with explicit ``nodes`` whose matrix has ``condition_number(nodes) * eps``
+        above ``WARN_RELATIVE_ERROR`` (1e-2), ``eps`` the machine epsilon of the result: the control
+        points may have lost all their accuracy. Near-repeated nodes do this: with nodes
+        ``[0, 0.5, 0.5 + 1e-15, 1]`` in float64, ``cond_2(M) ≈ 1.4e15`` and ``P`` reaches ``6.7e14`` for
+        data of size 3. Under ``jit`` nothing is checked; call :func:`condition_number` to check.
+
+    Raises
+    ------
+    ValueError
+        Shapes that do not match; called eagerly, nodes that repeat (``M`` is singular) or are not
+        finite. Under ``jit`` repeated nodes give non-finite output (inf or NaN) and NaN nodes NaN.
 
     Notes
     -----
     With the default nodes this is GG III.7 Eq. (5), ``P = M⁻¹ V``, with the exact inverse of
     :func:`inverse_matrix` rounded once to the working precision: a fixed ``O(k²)`` product per
-    coordinate instead of the ``O(k³)`` solve of Eq. (3). With other nodes the system
-    ``M(nodes) P = V`` is solved by LU with partial pivoting (``jnp.linalg.solve``), which is
-    differentiable in both ``V`` and the nodes. ``P`` is linear in ``V``: ``∂P/∂V = M⁻¹``.
+    coordinate instead of the ``O(k³)`` solve of Eq. (3). Each control point is then a single dot
+    product with correctly rounded weights, so ``P`` is accurate to a few units in the last place
+    of ``max |P|`` whatever ``k``; what the growing condition number of ``M`` (about ``2.6^k``) costs
+    is the cancellation when the curve is evaluated back, not the accuracy of ``P``. No warning is
+    given on this path.
 
-    Repeated nodes make ``M`` singular: called eagerly that raises ``ValueError``; under ``jit``
-    the result is non-finite (inf or NaN).
+    With other nodes the system ``M(nodes) P = V`` is solved by LU with partial pivoting
+    (``jnp.linalg.solve``), which is differentiable in both ``V`` and the nodes; its relative error
+    is bounded by about ``cond_2(M) · eps``, hence the warning. ``P`` is linear in ``V``:
+    ``∂P/∂V = M⁻¹``.
 
     Examples
     --------
@@ -294,18 +338,70 @@ def interpolating_control_points(V, nodes=None) -> jax.Array:
     >>> bool(jnp.allclose(de_casteljau(P, 1 / 3), V[1], atol=1e-5))
     True
     """
-    V = _points(V, "V")
+    V, scalar = _points(V, "V")
     n = V.shape[-2]
     if nodes is None:
-        return _apply_inverse(inverse_matrix(n - 1, V.dtype), V)
-    nodes = as_float(nodes, "nodes")
-    check_trailing_shape(nodes, (n,), "nodes")
-    check_values(
-        lambda a: np.all(np.diff(np.sort(a, axis=-1), axis=-1) != 0, axis=-1, keepdims=True),
-        nodes,
-        "nodes must be distinct along the last axis (M is singular otherwise)",
-    )
-    return _solve(nodes, V)
+        P = _apply_inverse(inverse_matrix(n - 1, V.dtype), V)
+    else:
+        nodes = as_float(nodes, "nodes")
+        check_trailing_shape(nodes, (n,), "nodes")
+        if is_concrete(nodes):
+            _check_nodes(np.asarray(nodes), jnp.result_type(V.dtype, nodes.dtype))
+        P = _solve(nodes, V)
+    return P[..., 0] if scalar else P
+
+
+def _check_nodes(nodes: np.ndarray, dtype) -> None:
+    """Eager checks of explicit nodes: finite, distinct, and a matrix that the working precision can solve."""
+    if not np.all(np.isfinite(nodes)):
+        raise ValueError(f"nodes must be finite, got {nodes.tolist()}")
+    gaps = np.diff(np.sort(nodes, axis=-1), axis=-1)
+    if np.any(gaps == 0):
+        raise ValueError(f"nodes must be distinct along the last axis (M is singular otherwise), got {nodes.tolist()}")
+    cond = float(np.max(_cond_float64(nodes)))
+    eps = float(jnp.finfo(dtype).eps)
+    if not cond * eps <= WARN_RELATIVE_ERROR:
+        warnings.warn(
+            f"ill-conditioned nodes: cond_2(M) = {cond:.1e}, so the control points may be wrong by up to "
+            f"cond * eps = {cond * eps:.1e} relative to their size (closest nodes {float(gaps.min()):.1e} apart). "
+            "Spread the nodes, or lower the degree.",
+            IllConditionedWarning,
+            stacklevel=3,
+        )
+
+
+def _cond_float64(nodes: np.ndarray) -> np.ndarray:
+    """``cond_2`` of the Bernstein–Vandermonde matrix of each set of nodes, in float64 NumPy (eager checks)."""
+    t = np.asarray(nodes, np.float64)[..., :, None]
+    k = t.shape[-2] - 1
+    i = np.arange(k + 1)
+    binom = np.array([math.comb(k, int(j)) for j in i], np.float64)
+    M = binom * t**i * (1 - t) ** (k - i)
+    with np.errstate(all="ignore"):
+        return np.linalg.cond(M)
+
+
+def condition_number(nodes) -> jax.Array:
+    """The 2-norm condition number ``cond_2(M)`` of the interpolation matrix ``M_ji = B_i^k(t_j)``.
+
+    Parameters
+    ----------
+    nodes : array_like, shape ``(..., k + 1)``
+        The parameters ``t_j`` (``k >= 1``).
+
+    Returns
+    -------
+    jax.Array, shape ``(...)``
+        ``σ_max(M) / σ_min(M)`` (inf for repeated nodes). ``cond_2(M) · eps`` bounds the relative
+        error of the control points that :func:`interpolating_control_points` computes by a solve,
+        and ``cond_2(M)`` is how much the curve can amplify a relative change in the data at the
+        nodes. It grows like ``2.6^k`` for the gem's nodes ``j / k`` (``cond_2 ≈ 458`` at ``k = 8``),
+        like ``2^k`` for :func:`chebyshev_nodes`, and like ``1 / gap`` when two nodes are ``gap``
+        apart. Computed from the singular values (``jnp.linalg.cond``), so jit-able; it is accurate
+        to about ``cond_2 · eps`` relative.
+    """
+    M = bernstein_matrix(nodes)
+    return jnp.linalg.cond(M)
 
 
 @jax.jit
@@ -328,8 +424,8 @@ def de_casteljau(P, t) -> jax.Array:
 
     Parameters
     ----------
-    P : array_like, shape ``(..., k + 1, d)``
-        Control points, ``k >= 1``.
+    P : array_like, shape ``(..., k + 1, d)`` or ``(k + 1,)``
+        Control points, ``k >= 1``; a 1-D array is one scalar curve.
     t : array_like, shape ``(...)``
         Parameters; broadcast against the batch shape ``P.shape[:-2]``. To evaluate each of ``n``
         curves at the same ``m`` parameters pass ``P[:, None]`` (``(n, 1, k+1, d)``) and ``t``
@@ -338,7 +434,7 @@ def de_casteljau(P, t) -> jax.Array:
     Returns
     -------
     jax.Array, shape ``broadcast(P.shape[:-2], t.shape) + (d,)``
-        The curve points ``B(t)``.
+        The curve points ``B(t)`` (shape ``t.shape`` for a scalar curve).
 
     Notes
     -----
@@ -347,7 +443,9 @@ def de_casteljau(P, t) -> jax.Array:
     evaluation of the power form is not. Outside ``[0, 1]`` it extrapolates (correctly, but the
     combinations are no longer convex).
     """
-    return _de_casteljau(_points(P, "P"), as_float(t, "t"))
+    P, scalar = _points(P, "P")
+    B = _de_casteljau(P, as_float(t, "t"))
+    return B[..., 0] if scalar else B
 
 
 @jax.jit
@@ -366,17 +464,21 @@ def _de_casteljau(P: jax.Array, t: jax.Array) -> jax.Array:
 def hodograph(P) -> jax.Array:
     """Control points of the derivative curve, ``k (P_(i+1) - P_i)``: ``(..., k + 1, d) -> (..., k, d)``.
 
+    A 1-D ``P`` (a scalar curve, ``(k + 1,)``) gives ``(k,)``.
+
     ``de_casteljau(hodograph(P), t)`` is ``dB/dt``. For ``k = 1`` the result is a single point, the
     constant velocity of the segment (a degree-0 "curve", which :func:`de_casteljau` does not take).
     """
-    P = _points(P, "P")
+    P, scalar = _points(P, "P")
     k = P.shape[-2] - 1
-    return k * (P[..., 1:, :] - P[..., :-1, :])
+    H = k * (P[..., 1:, :] - P[..., :-1, :])
+    return H[..., 0] if scalar else H
 
 
 def interpolate(V, t, nodes=None) -> jax.Array:
     """The interpolating Bézier curve through ``V`` (at ``nodes``, default ``j / k``) evaluated at ``t``.
 
-    ``de_casteljau(interpolating_control_points(V, nodes), t)``; shapes as there.
+    ``de_casteljau(interpolating_control_points(V, nodes), t)``; shapes as there (a 1-D ``V`` is one
+    scalar curve and gives shape ``t.shape``).
     """
     return de_casteljau(interpolating_control_points(V, nodes), t)

@@ -117,30 +117,40 @@ def test_every_row_of_the_inverse_sums_to_one():
             assert sum(row[1:]) == row[0]
 
 
-def test_c_typo_row_sum_and_its_consequence():
-    k, row, _ = TYPO
-    c_row = C_TABLES[k][row]
-    assert sum(c_row[1:]) == 23400 and c_row[0] == 25200  # != the denominator: the row does not sum to 1
-    # Its mirror row (row k - row, reversed) is correct in the C table:
-    mirror = C_TABLES[k][k - row]
-    assert mirror[1:][::-1][:-1] == c_row[1:][:-1] and mirror[1] == 28636
-    # The C routine with the printed table: P_3 is off by -V_7 / 14, and the curve misses every
-    # interior node by B_3^7(j/7) V_7 / 14, while the corrected table hits them all.
+def test_module_table_corrects_the_c_typo_and_what_the_typo_does(x64):
+    """The module's IB8 against the printed one: the module's row 3 is sound and the printed entry costs V_7/14."""
+    k, row, col = TYPO
+    ours = [list(r) for r in bi.integer_table(k)]
+    printed = C_TABLES[k]
+    # The module's row 3 sums to its denominator and mirrors row 4; the printed row does neither.
+    assert ours[row][1 + col] == 28636 and printed[row][1 + col] == 26836
+    assert sum(ours[row][1:]) == ours[row][0] == 25200 and sum(printed[row][1:]) == 23400
+    assert all(ours[i][1 + j] == ours[k - i][1 + k - j] for i in range(k + 1) for j in range(k + 1))
+    # M(j/7) from the module times the printed table is I except in column 7, which is off by
+    # -B_3^7(j/7) / 14 in row j: the printed inverse maps V_7 wrongly, and only V_7.
+    M = np.asarray(bi.bernstein_matrix(bi.equispaced_nodes(k)))
+    Minv_printed = np.array([[n / r[0] for n in r[1:]] for r in printed])
+    defect = M @ Minv_printed - np.eye(k + 1)
+    b3 = np.array([math.comb(7, 3) * (j / 7) ** 3 * (1 - j / 7) ** 4 for j in range(8)])
+    np.testing.assert_allclose(defect[:, 7], -b3 / 14, atol=1e-13)
+    np.testing.assert_allclose(defect[:, :7], 0, atol=1e-13)
+    # The module's output against the C routine replayed in float32 with the printed table: P_3 differs
+    # by -V_7/14, every other control point agrees to float32 rounding; with the module's own integer
+    # table the same C routine reproduces the module's control points.
     V = np.array([0.3, -1.0, 2.0, 0.5, 1.5, -0.7, 0.2, 1.0], np.float32)
-    P_c = _c_interp_float32(V, C_TABLES[k])
-    fixed = [list(r) for r in C_TABLES[k]]
-    fixed[row][-1] = 28636
-    P_fixed = _c_interp_float32(V, fixed)
-    np.testing.assert_allclose(P_c[3] - P_fixed[3], -V[7] / 14, atol=1e-5)
-    np.testing.assert_allclose(np.delete(P_c, 3), np.delete(P_fixed, 3), rtol=0, atol=0)
-    t = np.arange(8) / 7
-    miss = np.asarray(bi.de_casteljau(P_c[:, None], t))[:, 0] - V
-    hit = np.asarray(bi.de_casteljau(P_fixed[:, None], t))[:, 0] - V
-    assert np.max(np.abs(hit)) < 1e-5
-    assert abs(miss[0]) < 1e-6 and abs(miss[7]) < 1e-6  # the end nodes are unaffected
-    expected = -np.array([math.comb(7, 3) * tj**3 * (1 - tj) ** 4 for tj in t]) * V[7] / 14
-    np.testing.assert_allclose(miss[1:7], expected[1:7], rtol=1e-3, atol=2e-6)
-    assert np.all(np.abs(miss[1:7]) > 5e-4)  # against |hit| < 1e-5
+    P_module = np.asarray(bi.interpolating_control_points(jnp.asarray(V, jnp.float64)))
+    scale = np.max(np.abs(P_module))
+    np.testing.assert_allclose(_c_interp_float32(V, ours), P_module, rtol=0, atol=4e-7 * scale)
+    diff = _c_interp_float32(V, printed) - P_module
+    np.testing.assert_allclose(diff[3], -V[7] / 14, rtol=0, atol=4e-7 * scale)
+    assert np.max(np.abs(np.delete(diff, 3))) < 4e-7 * scale
+    # The module's curve passes through the data; the printed table's misses each interior node.
+    t = bi.equispaced_nodes(k)
+    hit = np.asarray(bi.de_casteljau(P_module, t)) - V
+    miss = np.asarray(bi.de_casteljau(jnp.asarray(_c_interp_float32(V, printed), jnp.float64), t)) - V
+    assert np.max(np.abs(hit)) < 1e-12
+    np.testing.assert_allclose(miss, -b3 * V[7] / 14, rtol=0, atol=4e-6)
+    assert np.all(np.abs(miss[1:7]) > 5e-4) and abs(miss[0]) < 1e-6 and abs(miss[7]) < 1e-6
 
 
 def test_32_bit_claim_holds_through_degree_10_and_fails_at_11():
@@ -151,9 +161,29 @@ def test_32_bit_claim_holds_through_degree_10_and_fails_at_11():
 
     assert all(biggest(k) < 2**31 for k in range(1, 11))
     assert biggest(11) >= 2**31
-    # The C routine multiplies float * long: exact in float32 only below 2**24, true for its tables.
-    assert max(abs(x) for r in C_TABLES[8] for x in r) < 2**24
-    assert biggest(9) >= 2**24
+    assert biggest(8) == 3503920 and max(r[0] for r in bi.integer_table(8)) == 22050  # the IB9 extremes
+    # The C routine multiplies float * long, which converts the long to float: every number of the
+    # module's tables is exact in float32 through degree 8 (the C code's last), not at degree 9.
+    def exact_in_float32(k):
+        return all(int(np.float32(x)) == x for row in bi.integer_table(k) for x in row)
+
+    assert all(exact_in_float32(k) for k in range(1, 9))
+    assert not exact_in_float32(9) and biggest(9) >= 2**24
+
+
+def test_inverse_matrix_is_the_exact_inverse_correctly_rounded(x64):
+    # inverse_matrix(k, dtype) is exact_inverse(k) rounded to nearest: no float entry has a neighbour closer
+    # to the exact rational. (exact_inverse itself is checked against M in Fractions above.)
+    for dt in (np.float32, np.float64):
+        for k in range(1, 15):
+            A = np.asarray(bi.inverse_matrix(k, dt))
+            assert A.dtype == dt
+            for i, row in enumerate(bi.exact_inverse(k)):
+                for j, x in enumerate(row):
+                    a = A[i, j]
+                    err = abs(Fraction(float(a)) - x)
+                    for nb in (np.nextafter(a, dt(np.inf)), np.nextafter(a, dt(-np.inf))):
+                        assert err <= abs(Fraction(float(nb)) - x), (dt, k, i, j)
 
 
 # ------------------------------------------------------------------ basis, matrix, interpolation
@@ -311,6 +341,15 @@ def test_gradients(x64):
     V = jax.random.normal(jax.random.key(6), (5, 2))
     check_grads(bi.interpolating_control_points, (V,), order=1)
     check_grads(lambda n: bi.interpolating_control_points(V, n), (jnp.array([0.0, 0.2, 0.55, 0.8, 1.0]),), order=1)
+    # Structured points: the gem's nodes themselves (where the solve path meets the table path), and the
+    # end parameters t = 0, 1 where the basis has its zeros of highest order.
+    check_grads(lambda n: bi.interpolating_control_points(V, n), (bi.equispaced_nodes(4),), order=1, modes=["rev"])
+    k = 5
+    ts = jnp.array([0.0, 1 / k, 0.5, 1.0])
+    dB = jax.vmap(jax.jacfwd(lambda s: bi.bernstein_basis(k, s)))(ts)
+    low = np.asarray(bi.bernstein_basis(k - 1, ts))
+    analytic = k * (np.pad(low, ((0, 0), (1, 0))) - np.pad(low, ((0, 0), (0, 1))))  # k (B_{i-1}^{k-1} - B_i^{k-1})
+    np.testing.assert_allclose(dB, analytic, atol=1e-12)
     # P is linear in V with Jacobian M⁻¹ (per coordinate).
     J = jax.jacobian(lambda v: bi.interpolating_control_points(v[:, None])[:, 0])(V[:, 0])
     exact = np.array([[float(x) for x in r] for r in bi.exact_inverse(4)])
@@ -331,8 +370,10 @@ def test_bad_inputs():
         bi.exact_inverse(2, ["0", "1"])
     with pytest.raises(ValueError, match="rationals"):
         bi.exact_inverse(1, ["zero", "1"])
-    with pytest.raises(ValueError, match=r"\(\.\.\., k \+ 1, d\)"):
-        bi.interpolating_control_points(jnp.ones(4))
+    with pytest.raises(ValueError, match=r"\(\.\.\., k \+ 1, d\) or \(k \+ 1,\)"):
+        bi.interpolating_control_points(jnp.ones(()))  # 1-D is a scalar curve; 0-D is nothing
+    with pytest.raises(ValueError, match="at least 2"):
+        bi.interpolating_control_points(jnp.ones(1))
     with pytest.raises(ValueError, match="at least 2"):
         bi.interpolating_control_points(jnp.ones((1, 3)))
     with pytest.raises(ValueError, match="nodes must have shape"):
@@ -352,3 +393,124 @@ def test_bad_inputs():
 def test_repeated_nodes_under_jit_give_nonfinite():
     out = jax.jit(bi.interpolating_control_points)(jnp.ones((4, 1)), jnp.array([0.0, 0.5, 0.5, 1.0]))
     assert not np.all(np.isfinite(np.asarray(out)))
+
+
+# ------------------------------------------------------------------ new (issue 8)
+
+
+def test_near_repeated_nodes_warn_and_report_the_condition_number(x64):
+    import warnings
+
+    V = jnp.array([[0.0], [1.0], [2.0], [3.0]])
+    bad = jnp.array([0.0, 0.5, 0.5 + 1e-15, 1.0])
+    with pytest.warns(bi.IllConditionedWarning, match=r"cond"):
+        P = bi.interpolating_control_points(V, bad)
+    assert np.max(np.abs(np.asarray(P))) > 1e14  # the garbage that used to come back silently
+    c = float(bi.condition_number(bad))
+    assert 1e14 < c < 1e16
+    np.testing.assert_allclose(float(bi.condition_number(jnp.array([0.0, 0.5, 0.5 + 1e-9, 1.0]))),
+                               np.linalg.cond(np.asarray(bi.bernstein_matrix(jnp.array([0.0, 0.5, 0.5 + 1e-9, 1.0])))), rtol=1e-6)
+    # well-separated nodes do not warn
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        bi.interpolating_control_points(V, jnp.array([0.0, 0.3, 0.6, 1.0]))
+        bi.interpolating_control_points(V, jnp.array([0.0, 0.5, 0.5 + 1e-9, 1.0]))  # cond 1.4e9: 7 digits left
+
+
+def test_scalar_curves_accept_1d_data(x64):
+    V = jnp.array([0.3, -1.0, 2.0, 0.5, 1.5])
+    P = bi.interpolating_control_points(V)
+    assert P.shape == (5,)
+    np.testing.assert_allclose(P, bi.interpolating_control_points(V[:, None])[:, 0], atol=0)
+    t = jnp.linspace(0, 1, 7)
+    assert bi.de_casteljau(P, t).shape == (7,)
+    np.testing.assert_allclose(bi.de_casteljau(P, bi.equispaced_nodes(4)), V, atol=1e-13)
+    np.testing.assert_allclose(bi.interpolate(V, t), bi.interpolate(V[:, None], t)[:, 0], atol=0)
+    assert bi.hodograph(P).shape == (4,)
+    nodes = bi.chebyshev_nodes(4)
+    np.testing.assert_allclose(bi.de_casteljau(bi.interpolating_control_points(V, nodes), nodes), V, atol=1e-13)
+    assert bi.de_casteljau(P, 0.5).shape == ()
+    np.testing.assert_allclose(jax.jit(bi.interpolate)(V, t), bi.interpolate(V, t), atol=1e-13)
+    np.testing.assert_allclose(jax.vmap(bi.interpolating_control_points)(jnp.stack([V, 2 * V])), jnp.stack([P, 2 * P]), atol=1e-13)
+
+
+def test_nonfinite_nodes_raise():
+    with pytest.raises(ValueError, match="finite"):
+        bi.interpolating_control_points(jnp.ones((3, 1)), jnp.array([0.0, jnp.nan, 1.0]))
+
+
+def test_p_i_is_most_influenced_by_v_i_only_one_way(x64):
+    # GG III.7, p. 135: "B_i^k maximum is at i/k. Therefore, P_i is most influenced from V_i".
+    # Forward, true for every degree: in row j of M (V_j = sum_i M_ji P_i) the largest weight is on P_j
+    # (the mode of the binomial distribution with p = j/k is j).
+    for k in range(1, 21):
+        M = _exact_M(k)
+        assert all(max(range(k + 1), key=lambda i: M[j][i]) == j for j in range(k + 1))
+        assert all(M[j][j] > M[j][i] for j in range(k + 1) for i in range(k + 1) if i != j)  # strictly
+    # Backward (what P_i depends on, P = M^-1 V): true through degree 5, false from degree 6, where the
+    # largest weight of P_1 is on V_2 (k = 6) and drifts towards the middle as k grows.
+    def dominant(k, i):
+        row = [abs(x) for x in bi.exact_inverse(k)[i]]
+        return [j for j, x in enumerate(row) if x == max(row)]
+
+    assert all(i in dominant(k, i) for k in range(1, 6) for i in range(k + 1))
+    assert dominant(6, 1) == [2] and dominant(8, 3) == [4] and dominant(12, 1) == [5]
+    assert all(any(i not in dominant(k, i) for i in range(k + 1)) for k in range(6, 21))
+
+
+def test_convex_hull_and_variation_diminishing(x64):
+    # GG III.7, p. 133: the curve lies in the convex hull of its control polygon and crosses any line
+    # no more often than the polygon does (scalar curves: any level c).
+    t = jnp.linspace(0.0, 1.0, 2001)
+    for seed, k in ((0, 3), (1, 6), (2, 9)):
+        P = jax.random.normal(jax.random.key(seed), (k + 1,))
+        y = np.asarray(bi.de_casteljau(P, t))
+        p = np.asarray(P)
+        assert y.min() >= p.min() - 1e-12 and y.max() <= p.max() + 1e-12
+        for c in np.linspace(p.min(), p.max(), 9)[1:-1]:
+            crossings = np.sum(np.diff(np.sign(y - c)) != 0)
+            assert crossings <= np.sum(np.diff(np.sign(p - c)) != 0)
+
+
+def test_degree_k_is_needed_and_enough(x64):
+    # GG III.7, p. 134: k + 1 points need degree k: degree k - 1 fails for generic data (least squares
+    # leaves a residual), degree k interpolates (M is square and nonsingular for distinct nodes).
+    for k in (2, 5, 8):
+        V = np.asarray(jax.random.normal(jax.random.key(k), (k + 1,)))
+        nodes = bi.equispaced_nodes(k)
+        low = np.asarray(bi.bernstein_basis(k - 1, nodes))  # (k + 1) x k
+        _, res, rank, _ = np.linalg.lstsq(low, V, rcond=None)
+        assert rank == k and res[0] > 1e-6
+        assert np.linalg.matrix_rank(np.asarray(bi.bernstein_matrix(nodes))) == k + 1
+
+
+def _primitives(jaxpr, out=None):
+    """Names of every primitive in a jaxpr, sub-jaxprs (jit, scan, custom_linear_solve) included."""
+    out = set() if out is None else out
+    for eqn in jaxpr.eqns:
+        out.add(eqn.primitive.name)
+        for p in eqn.params.values():
+            for q in p if isinstance(p, (tuple, list)) else [p]:
+                sub = getattr(q, "jaxpr", q)
+                sub = getattr(sub, "jaxpr", sub)
+                if hasattr(sub, "eqns"):
+                    _primitives(sub, out)
+    return out
+
+
+def test_table_path_is_one_product_and_the_solve_path_factors():
+    # GG III.7, p. 134: solving Eq. (3) costs O(k^3) (an LU factorization); with the table, P is one
+    # (k+1) x (k+1) product per coordinate and nothing else.
+    V = jnp.ones((8, 3))
+    table = _primitives(jax.make_jaxpr(bi.interpolating_control_points)(V).jaxpr)
+    assert table == {"jit", "dot_general"}
+    solve = _primitives(jax.make_jaxpr(lambda v, n: bi.interpolating_control_points(v, n))(V, bi.chebyshev_nodes(7)).jaxpr)
+    assert {"lu", "triangular_solve"} <= solve
+
+
+def test_bezier_curves_are_not_unimodal(x64):
+    # GG III.7, p. 133 says Bézier curves "are unimodal"; the basis is (test_bernstein_maximum_is_at_i_over_k),
+    # a curve is not: the degree-5 interpolant of zig-zag data has k - 1 = 4 interior extrema.
+    t = jnp.linspace(0.0, 1.0, 20001)
+    y = np.asarray(bi.interpolate(jnp.array([0.0, 1.0, -1.0, 1.0, -1.0, 0.0]), t))
+    assert int(np.sum(np.diff(np.sign(np.diff(y))) != 0)) == 4
