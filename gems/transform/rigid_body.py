@@ -124,6 +124,32 @@ def _inertia(inertia_body):
     return I
 
 
+def _rotation(R):
+    """``R`` as a float array of shape (..., 3, 3); eagerly, a ``ValueError`` unless every ``R`` is a rotation.
+
+    A rotation has ``Rᵀ R = 1`` and ``det R = +1``. The tolerance on ``Rᵀ R`` is ``max(1e-6, 1000 eps)`` of
+    the dtype (1.2e-4 in float32), so matrices built from float32 quaternions pass and a scaled, sheared or
+    reflected matrix does not. Under ``jit`` nothing can be checked and ``R`` is used as given.
+    """
+    R = as_float(R, "R")
+    check_trailing_shape(R, (3, 3), "R")
+    if is_concrete(R):
+        a = np.asarray(R, dtype=np.float64)
+        tol = max(1e-6, 1000 * float(jnp.finfo(R.dtype).eps))
+        with np.errstate(invalid="ignore"):
+            dev = np.max(np.abs(np.swapaxes(a, -1, -2) @ a - np.eye(3)), axis=(-2, -1), initial=0.0)
+            det = np.linalg.det(a)
+        bad = ~(np.isfinite(dev) & (dev <= tol) & (det > 0))
+        if np.any(bad):
+            k = int(np.flatnonzero(bad.ravel())[0])
+            raise ValueError(
+                "R must be a rotation matrix (Rᵀ R = 1 within "
+                f"{tol:.1e}, det R = +1), got max |Rᵀ R − 1| = {dev.ravel()[k]:.3g} and det R = {det.ravel()[k]:.3g}"
+                + (f" (matrix {np.unravel_index(k, bad.shape)} of the batch)" if bad.ndim else "")
+            )
+    return R
+
+
 def _diagonal_inertia(inertia_body):
     I = _inertia(inertia_body)
     if is_concrete(I):
@@ -184,21 +210,27 @@ def inertia_world(inertia_body, R) -> jax.Array:
     array (..., 3, 3)
         ``(I_world)_ij = Σ_kl R_ik R_jl (I_body)_kl``. The book prints the inner sum with a repeated ``j``;
         the correct contraction is over two free indices ``k, l``.
+
+    Raises
+    ------
+    ValueError
+        Eagerly, when ``inertia_body`` is not symmetric positive definite or ``R`` is not a rotation
+        (``Rᵀ R ≠ 1`` or ``det R ≠ +1``: a scaled ``2·1`` would otherwise give ``4 I`` silently). Under
+        ``jit`` nothing is checked and the product ``R I Rᵀ`` of whatever ``R`` is passed comes out.
     """
     I = _inertia(inertia_body)
-    R = as_float(R, "R")
-    check_trailing_shape(R, (3, 3), "R")
+    R = _rotation(R)
     return R @ I @ jnp.swapaxes(R, -1, -2)
 
 
 def inertia_world_inv(inertia_body, R) -> jax.Array:
     """Inverse world inertia ``I_world⁻¹ = R I_body⁻¹ Rᵀ``, shape ``(..., 3, 3)`` (GG III.8, p. 146).
 
-    Only the constant body tensor is inverted, so the cost per time step is two matrix products.
+    Only the constant body tensor is inverted, so the cost per time step is two matrix products. The
+    same checks as :func:`inertia_world` (eagerly, ``R`` must be a rotation; under ``jit`` it is used as given).
     """
     I = _inertia(inertia_body)
-    R = as_float(R, "R")
-    check_trailing_shape(R, (3, 3), "R")
+    R = _rotation(R)
     return R @ _inv3(I) @ jnp.swapaxes(R, -1, -2)
 
 

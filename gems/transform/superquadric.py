@@ -24,9 +24,12 @@ so the block (``e = n = 0``), cylinder (``n = 0``) and pillow (``e = 0``) limits
 the same formula, with correct gradients there.
 
 **Errors.** Shapes are always checked; values (``a > 0``, exponents ``>= 0``, ``alpha >= 1``,
-``density > 0``) only when the arguments are concrete. Under ``jit`` nothing is checked: negative
-exponents slightly below 0 give the analytic continuation of the closed forms, far below 0 NaN or
-garbage, non-positive radii give meaningless (possibly negative) numbers.
+``density > 0``) raise a ``ValueError`` when the arguments are concrete. Under ``jit`` the values cannot
+be inspected: the mass properties (volumes, second moments, inertia tensors) are then **NaN** wherever a
+parameter is invalid, never the analytic continuation of the closed forms (which at ``e = -0.1`` would
+be a plausible-looking 5.31). The geometry functions (surfaces, inside–outside functions, normals) are
+not guarded under ``jit``: invalid parameters give meaningless points or NaN there. :func:`xbeta` is the
+plain analytic function on ``x > -1/max(p, q)``.
 
 References: Barr (1981), IEEE CG&A 1(1) 11–23; Barr (1992), GG III.8; Jaklič, Leonardis & Solina
 (2000), *Segmentation and Recovery of Superquadrics*, ch. 2.
@@ -107,6 +110,25 @@ def _density(density):
     return density
 
 
+def _valid(value, *oks):
+    """``value`` where every condition in ``oks`` holds, NaN elsewhere (batch axes of ``value`` lead).
+
+    The eager checks above raise; under ``jit`` they cannot see the values, and the closed forms would
+    quietly return their analytic continuation (``ellipsoid_volume`` at ``e = -0.1`` gives 5.31). This
+    turns every invalid parameter into NaN instead. The NaN branch is a constant, so gradients at valid
+    points (the limits ``e = 0``, ``n = 0``, ``alpha = 1`` included) are untouched.
+    """
+    ok = oks[0]
+    for o in oks[1:]:
+        ok = jnp.logical_and(ok, o)
+    ok = jnp.reshape(ok, jnp.shape(ok) + (1,) * (jnp.ndim(value) - jnp.ndim(ok)))
+    return jnp.where(ok, value, jnp.nan)
+
+
+def _radii_ok(a):
+    return jnp.all(a > 0, axis=-1)
+
+
 def _show(x) -> str:
     if not is_concrete(x):
         return "a traced value"
@@ -168,6 +190,7 @@ def ellipsoid_volume(a, e, n):
     -------
     jax.Array, shape (...)
         Volume (length³). Differentiable in ``a``, ``e`` and ``n``, including at ``e = 0``, ``n = 0``.
+        Under ``jit`` (no value checks) NaN wherever a parameter is invalid.
 
     Notes
     -----
@@ -181,7 +204,8 @@ def ellipsoid_volume(a, e, n):
     a = _radii(a)
     e, n = _exponent(e, "e"), _exponent(n, "n")
     a1, a2, a3 = _split(a)
-    return (2.0 / 3.0) * a1 * a2 * a3 * xbeta(e, 0.5, 0.5) * xbeta(n, 1.0, 0.5)
+    V = (2.0 / 3.0) * a1 * a2 * a3 * xbeta(e, 0.5, 0.5) * xbeta(n, 1.0, 0.5)
+    return _valid(V, _radii_ok(a), e >= 0, n >= 0)
 
 
 def toroid_volume(a, alpha, e, n):
@@ -203,6 +227,7 @@ def toroid_volume(a, alpha, e, n):
     -------
     jax.Array, shape (...)
         Volume (length³). ``e = n = 1``: the torus ``2π² α a1 a2 a3``.
+        Under ``jit`` (no value checks) NaN wherever a parameter is invalid.
 
     Notes
     -----
@@ -213,7 +238,8 @@ def toroid_volume(a, alpha, e, n):
     alpha = _alpha(alpha, strict=False)
     e, n = _exponent(e, "e"), _exponent(n, "n")
     a1, a2, a3 = _split(a)
-    return 2.0 * a1 * a2 * a3 * alpha * xbeta(e, 0.5, 0.5) * xbeta(n, 0.5, 0.5)
+    V = 2.0 * a1 * a2 * a3 * alpha * xbeta(e, 0.5, 0.5) * xbeta(n, 0.5, 0.5)
+    return _valid(V, _radii_ok(a), alpha >= 1, e >= 0, n >= 0)
 
 
 def ellipsoid_second_moments(a, e, n):
@@ -235,6 +261,8 @@ def ellipsoid_second_moments(a, e, n):
         * ``i2 = (2/5) a1 a2³ a3 e n B(e/2, 3e/2) B(2n, n/2)``,
         * ``i3 = (2/5) a1 a2 a3³ e n B(e/2, e/2) B(n, 3n/2)``.
 
+        Under ``jit`` (no value checks) NaN wherever a parameter is invalid.
+
     Notes
     -----
     GG III.8, p. 141 and Appendix D (p. 154). The gem's Appendix D writes the i's with the density
@@ -248,7 +276,7 @@ def ellipsoid_second_moments(a, e, n):
     i1 = v * a1**2 * xbeta(e, 1.5, 0.5) * bn
     i2 = v * a2**2 * xbeta(e, 0.5, 1.5) * bn
     i3 = v * a3**2 * xbeta(e, 0.5, 0.5) * xbeta(n, 1.0, 1.5)
-    return jnp.stack(jnp.broadcast_arrays(i1, i2, i3), axis=-1)
+    return _valid(jnp.stack(jnp.broadcast_arrays(i1, i2, i3), axis=-1), _radii_ok(a), e >= 0, n >= 0)
 
 
 def toroid_second_moments(a, alpha, e, n):
@@ -272,6 +300,8 @@ def toroid_second_moments(a, alpha, e, n):
         * ``i2`` the same with ``a1 ↔ a2`` and ``B(e/2, 3e/2)``,
         * ``i3 = a1 a2 a3³ α e n B(e/2, e/2) B(n/2, 3n/2)``.
 
+        Under ``jit`` (no value checks) NaN wherever a parameter is invalid.
+
     Notes
     -----
     GG III.8, p. 142 and Appendix D (pp. 156–159).
@@ -285,7 +315,7 @@ def toroid_second_moments(a, alpha, e, n):
     i1 = v * a1**2 * xbeta(e, 1.5, 0.5) * radial
     i2 = v * a2**2 * xbeta(e, 0.5, 1.5) * radial
     i3 = v * a3**2 * xbeta(e, 0.5, 0.5) * xbeta(n, 0.5, 1.5)
-    return jnp.stack(jnp.broadcast_arrays(i1, i2, i3), axis=-1)
+    return _valid(jnp.stack(jnp.broadcast_arrays(i1, i2, i3), axis=-1), _radii_ok(a), alpha >= 1, e >= 0, n >= 0)
 
 
 def inertia_from_second_moments(i, density=1.0):
@@ -301,14 +331,16 @@ def inertia_from_second_moments(i, density=1.0):
     Returns
     -------
     jax.Array, shape (..., 3, 3)
-        Diagonal body-frame inertia tensor (mass × length²).
+        Diagonal body-frame inertia tensor (mass × length²); under ``jit`` all NaN where ``density <= 0``
+        or a moment is NaN.
     """
     i = as_float(i, "i")
     check_trailing_shape(i, (3,), "i")
     rho = _density(density)
     i1, i2, i3 = i[..., 0], i[..., 1], i[..., 2]
     diag = jnp.stack([i2 + i3, i1 + i3, i1 + i2], axis=-1) * jnp.asarray(rho)[..., None]
-    return diag[..., :, None] * jnp.eye(3, dtype=diag.dtype)
+    # NaN moments (invalid shape parameters under jit) make the whole tensor NaN, not just its diagonal
+    return _valid(diag[..., :, None] * jnp.eye(3, dtype=diag.dtype), rho > 0, ~jnp.any(jnp.isnan(i), axis=-1))
 
 
 def ellipsoid_inertia(a, e, n, density=1.0):

@@ -478,3 +478,34 @@ def test_bad_inputs():
     # n_steps = 0 returns just the initial state.
     tr = rb.simulate(s, 0.1, 0, 1.0, I)
     assert tr.q.shape == (1, 4)
+
+
+@pytest.mark.parametrize(
+    "R, what",
+    [
+        (2.0 * np.eye(3), "a scaled identity"),
+        (np.diag([1.0, 1.0, -1.0]), "a reflection (det = -1)"),
+        (np.array([[1.0, 0.3, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]), "a shear"),
+        (np.full((3, 3), np.nan), "NaN"),
+    ],
+)
+def test_inertia_world_refuses_a_matrix_that_is_not_a_rotation(x64, R, what):
+    """inertia_world(I, 2 I) used to return 4 I silently: R I Rᵀ is an inertia tensor only for a rotation R."""
+    for f in (rb.inertia_world, rb.inertia_world_inv):
+        with pytest.raises(ValueError, match="R must be a rotation"):
+            f(I_TRI, R)
+    # batched: one bad matrix among good ones is enough
+    Rs = np.stack([np.eye(3), R])
+    with pytest.raises(ValueError, match="R must be a rotation"):
+        rb.inertia_world(I_TRI, Rs)
+
+
+def test_inertia_world_accepts_float32_rotations_and_is_unchecked_under_jit():
+    """A float32 rotation (error ~1e-7) passes the eager check; under jit R is used as given (documented)."""
+    q = quat.normalize(jnp.array([0.3, -0.2, 0.9, 0.4], jnp.float32))
+    R32 = quat.to_matrix(q)
+    assert R32.dtype == jnp.float32
+    Iw = rb.inertia_world(jnp.asarray(I_TRI, jnp.float32), R32)
+    np.testing.assert_allclose(np.linalg.eigvalsh(np.asarray(Iw, np.float64)), [1.0, 2.0, 3.0], rtol=1e-5)
+    out = jax.jit(rb.inertia_world)(jnp.asarray(I_TRI, jnp.float32), 2.0 * jnp.eye(3))
+    np.testing.assert_allclose(np.asarray(out), 4.0 * I_TRI, rtol=1e-6)  # R I Rᵀ of whatever R is passed

@@ -101,43 +101,89 @@ def _diag(I):
     return np.array([I[..., 0, 0], I[..., 1, 1], I[..., 2, 2]])
 
 
+def _row_error(kind, name, volume, inertia, eps=0.0):
+    """Worst relative difference between ``(volume, diag inertia)`` and the printed row ``name`` of the table.
+
+    Evaluated at five random radii (and hole parameters) per row, with the row's exponents shifted by ``eps``
+    where they are 0 (to see that the limit rows are approached continuously). ``volume(a, e, n)`` /
+    ``inertia(a, e, n)`` for ellipsoids, ``volume(a, alpha, e, n)`` / ``inertia(a, alpha, e, n)`` for toroids.
+    The table tests and their negative control both use it.
+    """
+    table = ELLIPSOID_TABLE if kind == "E" else TOROID_TABLE
+    n, e, V, I11, I22, I33 = table[name]
+    e, n = (e + eps if e == 0 else e), (n + eps if n == 0 else n)
+    rng = np.random.default_rng(zlib.crc32(name.encode()))
+    worst = 0.0
+    for a, al in zip(rng.uniform(0.3, 3.0, size=(5, 3)), rng.uniform(1.0, 4.0, size=5)):
+        extra = () if kind == "E" else (al,)
+        want = np.array([V(*a, *extra), I11(*a, *extra), I22(*a, *extra), I33(*a, *extra)])
+        got = np.concatenate([[volume(a, *extra, e, n)], _diag(inertia(a, *extra, e, n))])
+        worst = max(worst, float(np.max(np.abs(got / want - 1))))
+    return worst
+
+
 @pytest.mark.parametrize("name", list(ELLIPSOID_TABLE))
 def test_ellipsoid_table_row(x64, name):
-    n, e, V, I11, I22, I33 = ELLIPSOID_TABLE[name]
-    rng = np.random.default_rng(zlib.crc32(name.encode()))
-    for a in rng.uniform(0.3, 3.0, size=(5, 3)):
-        want = np.array([V(*a), I11(*a), I22(*a), I33(*a)])
-        got = np.concatenate([[sq.ellipsoid_volume(a, e, n)], _diag(sq.ellipsoid_inertia(a, e, n))])
-        np.testing.assert_allclose(got, want, rtol=1e-12)
-        # the limit rows (e or n = 0) are approached continuously: the error is O(1e-8)
-        eps_e, eps_n = (1e-8 if e == 0 else 0.0), (1e-8 if n == 0 else 0.0)
-        near = np.concatenate(
-            [[sq.ellipsoid_volume(a, e + eps_e, n + eps_n)], _diag(sq.ellipsoid_inertia(a, e + eps_e, n + eps_n))]
-        )
-        np.testing.assert_allclose(near, want, rtol=1e-7)
+    assert _row_error("E", name, sq.ellipsoid_volume, sq.ellipsoid_inertia) < 1e-12
+    # the limit rows (e or n = 0) are approached continuously: the error is O(1e-8)
+    assert _row_error("E", name, sq.ellipsoid_volume, sq.ellipsoid_inertia, eps=1e-8) < 1e-7
 
 
 @pytest.mark.parametrize("name", list(TOROID_TABLE))
 def test_toroid_table_row(x64, name):
-    n, e, V, I11, I22, I33 = TOROID_TABLE[name]
-    rng = np.random.default_rng(zlib.crc32(name.encode()))
-    for a, al in zip(rng.uniform(0.3, 3.0, size=(5, 3)), rng.uniform(1.0, 4.0, size=5)):
-        want = np.array([V(*a, al), I11(*a, al), I22(*a, al), I33(*a, al)])
-        got = np.concatenate([[sq.toroid_volume(a, al, e, n)], _diag(sq.toroid_inertia(a, al, e, n))])
-        np.testing.assert_allclose(got, want, rtol=1e-12)
-        eps_e, eps_n = (1e-8 if e == 0 else 0.0), (1e-8 if n == 0 else 0.0)
-        near = np.concatenate(
-            [[sq.toroid_volume(a, al, e + eps_e, n + eps_n)], _diag(sq.toroid_inertia(a, al, e + eps_e, n + eps_n))]
-        )
-        np.testing.assert_allclose(near, want, rtol=1e-7)
+    assert _row_error("T", name, sq.toroid_volume, sq.toroid_inertia) < 1e-12
+    assert _row_error("T", name, sq.toroid_volume, sq.toroid_inertia, eps=1e-8) < 1e-7
 
 
-def test_table_rows_are_not_trivially_equal(x64):
-    """Negative control for the table test: a neighbouring row's formula must not pass."""
-    a = np.array([0.7, 1.3, 2.1])
-    got = float(sq.ellipsoid_volume(a, 1.0, 2.0))  # double cone
-    assert not np.isclose(got, ELLIPSOID_TABLE["ellipsoid"][2](*a), rtol=1e-3)
-    assert np.isclose(got, ELLIPSOID_TABLE["double cone"][2](*a), rtol=1e-12)
+def _mutant_ellipsoids():
+    """Plausible slips in the ellipsoid formulas, each written with the module's own building blocks."""
+    xb = sq.xbeta
+
+    def moments_i3_slip(a, e, n):  # i3 with i1's north-south factor B(2n, n/2) instead of B(n, 3n/2)
+        i = sq.ellipsoid_second_moments(a, e, n)
+        wrong = 0.4 * np.prod(a) * a[2] ** 2 * xb(e, 0.5, 0.5) * xb(n, 2.0, 0.5)
+        return sq.inertia_from_second_moments(i.at[2].set(wrong))
+
+    return {
+        "diameters for radii": (lambda a, e, n: sq.ellipsoid_volume(a / 2, e, n),
+                                lambda a, e, n: sq.ellipsoid_inertia(a / 2, e, n)),
+        "the toroid's B(n/2, n/2) in V": (lambda a, e, n: (2 / 3) * np.prod(a) * xb(e, 0.5, 0.5) * xb(n, 0.5, 0.5),
+                                          sq.ellipsoid_inertia),
+        "i3 with i1's B(2n, n/2)": (sq.ellipsoid_volume, moments_i3_slip),
+    }
+
+
+def _mutant_toroids():
+    xb = sq.xbeta
+
+    def no_parallel_axis(a, al, e, n):  # α² instead of 2α² in the radial factor of i1, i2
+        a1, a2, a3 = a
+        radial = al**2 * xb(n, 0.5, 0.5) + 3.0 * xb(n, 1.5, 0.5)
+        v = a1 * a2 * a3 * al
+        i = jnp.stack([v * a1**2 * xb(e, 1.5, 0.5) * radial, v * a2**2 * xb(e, 0.5, 1.5) * radial,
+                       sq.toroid_second_moments(a, al, e, n)[2]])
+        return sq.inertia_from_second_moments(i)
+
+    return {
+        "diameters for radii": (lambda a, al, e, n: sq.toroid_volume(a / 2, al, e, n),
+                                lambda a, al, e, n: sq.toroid_inertia(a / 2, al, e, n)),
+        "the ellipsoid's B(n, n/2) in V": (lambda a, al, e, n: 2 * np.prod(a) * al * xb(e, 0.5, 0.5) * xb(n, 1.0, 0.5),
+                                           sq.toroid_inertia),
+        "no parallel-axis term (α², not 2α²)": (sq.toroid_volume, no_parallel_axis),
+    }
+
+
+def test_table_check_rejects_plausible_slips(x64):
+    """Negative control for the table tests: the same check, same radii, must reject known-wrong formulas.
+
+    Each slip (radii read as diameters, a factor of the other family, a lost parallel-axis term) fails on
+    every row of its table, the limit rows included, by far more than the 1e-12 the module meets.
+    """
+    for kind, table, mutants in (("E", ELLIPSOID_TABLE, _mutant_ellipsoids()), ("T", TOROID_TABLE, _mutant_toroids())):
+        for label, (volume, inertia) in mutants.items():
+            errors = {name: _row_error(kind, name, volume, inertia) for name in table}
+            passed = [name for name, err in errors.items() if not err > 1e-3]
+            assert not passed, f"the table check accepts the slip {label!r} on rows {passed}"
 
 
 def test_sqfinal_golden_values(x64):
@@ -460,8 +506,11 @@ def test_gradient_at_the_limits_is_the_one_sided_derivative(x64):
 def test_check_grads_every_parameter(x64):
     """First derivatives (fwd and rev) in a, α, e, n, ρ, at a generic point and at the limits e, n = 0.
 
-    Under jit the value checks are skipped, so the finite differences may step to e = −eps, where the
-    closed form is the analytic continuation. One jitted function is compiled once for all points.
+    At an interior point ``check_grads`` compares both modes with central differences. At the limits the
+    closed forms are defined on one side only (under jit an exponent below 0 gives NaN), so there the
+    derivatives in e and n are compared with one-sided second-order differences, those in a, α and ρ
+    (interior directions) with central ones, and forward mode with reverse mode. One jitted function is
+    compiled once for all points.
     """
     a, al, rho = jnp.array([0.9, 1.3, 0.7]), 1.8, 2.0
 
@@ -473,12 +522,37 @@ def test_check_grads_every_parameter(x64):
             jnp.stack([sq.ellipsoid_volume(a, e, n), sq.toroid_volume(a, al, e, n)]),
         ])
 
-    for e, n in [(0.7, 1.3), (0.0, 0.0), (0.0, 1.2), (2.5, 0.0)]:
-        check_grads(f, (a, al, e, n, rho), order=1, modes=("fwd", "rev"), eps=1e-5)
+    check_grads(f, (a, al, 0.7, 1.3, rho), order=1, modes=("fwd", "rev"), eps=1e-5)
+
+    def flat(x):  # x = (a1, a2, a3, α, e, n, ρ)
+        return f(x[:3], x[3], x[4], x[5], x[6])
+
+    h = 1e-5
+    for e, n in [(0.0, 0.0), (0.0, 1.2), (2.5, 0.0)]:
+        x = jnp.array([*a, al, e, n, rho])
+        J_fwd, J_rev = jax.jacfwd(flat)(x), jax.jacrev(flat)(x)
+        assert np.all(np.isfinite(J_fwd))
+        np.testing.assert_allclose(J_fwd, J_rev, rtol=1e-12, atol=1e-12)
+        for k in range(7):
+            dx = h * jnp.eye(7)[k]
+            if (k == 4 and e == 0) or (k == 5 and n == 0):  # one-sided, O(h²)
+                fd = (-3 * flat(x) + 4 * flat(x + dx) - flat(x + 2 * dx)) / (2 * h)
+            else:
+                fd = (flat(x + dx) - flat(x - dx)) / (2 * h)
+            # the derivatives in e at e = 0 are exactly 0, so the tolerance is scaled by the outputs' size
+            scale = float(jnp.max(jnp.abs(flat(x)))) / max(abs(float(x[k])), 1.0)
+            np.testing.assert_allclose(J_fwd[:, k], fd, rtol=1e-6, atol=1e-7 * scale, err_msg=f"k={k}, e={e}, n={n}")
     # second derivatives in the exponents, where the β-products are most curved
     vol = jax.jit(lambda e, n: sq.ellipsoid_volume(a, e, n) + sq.toroid_volume(a, al, e, n))
-    for e, n in [(0.7, 1.3), (0.0, 0.0)]:
-        check_grads(vol, (e, n), order=2, modes=("rev",), eps=1e-4)
+    check_grads(vol, (0.7, 1.3), order=2, modes=("rev",), eps=1e-4)
+    H = jax.hessian(vol, (0, 1))(0.0, 0.0)  # at the block: one-sided differences of the gradient
+    g = jax.grad(vol, (0, 1))
+    for i in range(2):
+        for j in range(2):
+            step = [0.0, 0.0]
+            step[j] = 1e-4
+            fd = (-3 * g(0.0, 0.0)[i] + 4 * g(*step)[i] - g(*(2 * s for s in step))[i]) / 2e-4
+            np.testing.assert_allclose(H[i][j], fd, rtol=1e-5, atol=1e-6)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -800,3 +874,140 @@ def test_ellipsoid_radius_is_scale_invariant_in_the_direction():
     assert r1.dtype == jnp.float32
     np.testing.assert_allclose(r1, r2, rtol=1e-6)
     np.testing.assert_allclose(r1[1:], [0.6, 1.0], rtol=1e-6)  # along the axes the radius is a_i
+
+
+def test_under_jit_invalid_shape_parameters_give_nan(x64):
+    """Under jit the value checks cannot run; the mass properties are then NaN, never a plausible number.
+
+    ``jit(ellipsoid_volume)(1, -0.1, 1)`` used to return 5.31, the analytic continuation of the β-products.
+    """
+    one = jnp.ones(3)
+    bad = {
+        "e < 0": (one, -0.1, 1.0, 2.0, 1.0),
+        "n < 0": (one, 1.0, -0.1, 2.0, 1.0),
+        "a <= 0": (jnp.array([1.0, -1.0, 1.0]), 1.0, 1.0, 2.0, 1.0),
+        "a = 0": (jnp.array([1.0, 0.0, 1.0]), 1.0, 1.0, 2.0, 1.0),
+        "alpha < 1": (one, 1.0, 1.0, 0.5, 1.0),
+        "density <= 0": (one, 1.0, 1.0, 2.0, -1.0),
+    }
+    vol = jax.jit(sq.ellipsoid_volume)
+    tvol = jax.jit(sq.toroid_volume)
+    ein = jax.jit(sq.ellipsoid_inertia)
+    tin = jax.jit(sq.toroid_inertia)
+    emom = jax.jit(sq.ellipsoid_second_moments)
+    tmom = jax.jit(sq.toroid_second_moments)
+    for label, (a, e, n, al, rho) in bad.items():
+        outs = [tin(a, al, e, n, rho)]  # the toroid depends on every parameter
+        if label != "alpha < 1":  # the ellipsoid has no alpha
+            outs.append(ein(a, e, n, rho))
+        if label != "density <= 0":  # volumes and moments have no density
+            outs += [tvol(a, al, e, n), tmom(a, al, e, n)]
+            if label != "alpha < 1":
+                outs += [vol(a, e, n), emom(a, e, n)]
+        for out in outs:
+            assert np.all(np.isnan(np.asarray(out))), f"{label}: {np.asarray(out)}"
+    # valid values, the limits e = n = 0 and alpha = 1 included, are untouched
+    assert float(vol(one, 0.0, 0.0)) == pytest.approx(8.0, rel=1e-14)
+    assert float(tvol(one, 1.0, 1.0, 1.0)) == pytest.approx(2 * PI**2, rel=1e-14)
+    assert np.all(np.isfinite(np.asarray(tin(one, 1.0, 0.0, 0.0, 1.0))))
+    # and the gradient at the limit stays finite (the NaN branch is not differentiated)
+    assert np.isfinite(float(jax.grad(vol, 1)(one, 0.0, 1.0)))
+
+
+def _sqfinal_posn(a, n, e, u, v, alpha=None):
+    """``sqellipsoidposn`` (with ``alpha``) and ``sqtoroidposn`` (without) of sqfinal.c, ported literally:
+    ``sv = cos(v)``, ``pow()`` of the signed cosine/sine, ``sgn(0) = -1``, and the two bodies as printed."""
+    cu, su, cv, sv = np.cos(u), np.sin(u), np.cos(v), np.cos(v)  # sic: sv = cos(v)
+    sgn = lambda x: np.where(x <= 0.0, -1.0, 1.0)  # noqa: E731
+    with np.errstate(invalid="ignore"):
+        ring = (alpha + cv**n) if alpha is not None else cv**n
+        x = a[0] * ring * cu**e * sgn(cu) * sgn(cv)
+        y = a[1] * ring * su**e * sgn(su) * sgn(cv)
+        z = a[2] * sv**n * sgn(sv)
+    return np.stack([x, y, z], -1)
+
+
+def test_sqfinal_position_routines_as_printed_are_wrong(x64):
+    """sqfinal.c's position routines: sv = cos(v), swapped bodies, NaN from pow() of negative bases.
+
+    The official errata only say they "do not return any values"; the port shows their points are not on the
+    surfaces, while the module's are.
+    """
+    a, e, n, al = np.array([1.0, 0.8, 0.6]), 0.7, 1.3, 2.0
+    rng = np.random.default_rng(5)
+    u, v = rng.uniform(0.05, 1.5, 200), rng.uniform(0.05, 1.5, 200)  # first octant: no negative bases
+    f_E = lambda p: np.asarray(sq.ellipsoid_inside_outside(p, a, e, n))  # noqa: E731
+    f_T = lambda p: np.asarray(sq.toroid_inside_outside(p, a, al, e, n))  # noqa: E731
+    # the module's surfaces are on their zero sets
+    assert np.max(np.abs(f_E(np.asarray(sq.ellipsoid_surface(u, v, a, e, n))))) < 1e-12
+    assert np.max(np.abs(f_T(np.asarray(sq.toroid_surface(u, v, a, al, e, n))))) < 1e-12
+    # "sqellipsoidposn" uses alpha: its points are far from the ellipsoid ...
+    pe = _sqfinal_posn(a, n, e, u, v, alpha=al)
+    assert np.min(np.abs(f_E(pe))) > 0.1
+    # ... and, with sv = cos(v), not on the toroid either; with sin(v) restored they would be
+    assert np.median(np.abs(f_T(pe))) > 0.1
+    fixed = pe.copy()
+    fixed[:, 2] = a[2] * np.sin(v) ** n
+    assert np.max(np.abs(f_T(fixed))) < 1e-12
+    # "sqtoroidposn" is the ellipsoid's formula, again with z from cos(v)
+    pt = _sqfinal_posn(a, n, e, u, v)
+    assert np.median(np.abs(f_T(pt))) > 0.1 and np.median(np.abs(f_E(pt))) > 0.1
+    fixed = pt.copy()
+    fixed[:, 2] = a[2] * np.sin(v) ** n
+    assert np.max(np.abs(f_E(fixed))) < 1e-12
+    # pow() of a negative base with a fractional exponent: NaN outside the first octant
+    assert np.all(np.isnan(_sqfinal_posn(a, n, e, np.array([2.5]), np.array([0.3]))[:, 0]))
+    assert np.all(np.isfinite(np.asarray(sq.ellipsoid_surface(2.5, 0.3, a, e, n))))
+
+
+def test_beta_arguments_must_be_positive_and_the_limits_need_xbeta(x64):
+    """Appendix C calls the arguments of B "nonnegative" (p. 151): B(0, y) diverges, e B(e/2, e/2) is 0 · inf."""
+    assert np.isinf(ss.beta(0.0, 1.0)) and np.isinf(ss.beta(0.0, 0.5))
+    with np.errstate(invalid="ignore"):
+        assert np.isnan(0.0 * ss.beta(0.0, 0.0))
+    assert float(sq.xbeta(0.0, 0.5, 0.5)) == 4.0  # the limit of e B(e/2, e/2)
+    np.testing.assert_allclose(float(sq.xbeta(1e-9, 0.5, 0.5)), 1e-9 * ss.beta(5e-10, 5e-10), rtol=1e-8)
+
+
+def test_varying_density_needs_ten_integrals_and_eight_separate_octants(x64):
+    """GG III.8, p. 154. With ρ = ρ0 (1 + b·x): the eight octant pieces differ (they must be computed
+    separately, as the gem says), the first moments do not vanish, and the tensor about the centre of mass has
+    products of inertia. So the gem's "seven quantities" (mass and six tensor entries) are ten: 1 + 3 + 6.
+    Monte Carlo with standard errors (α ≈ 1e-5 per comparison), and the closed forms of the solution.
+    """
+    a, e, n, rho0, b = jnp.array([0.8, 1.3, 0.6]), 0.7, 1.4, 2.0, jnp.array([0.4, 0.3, -0.3])
+    N = 400_000
+    p = jax.random.uniform(jax.random.key(84), (N, 3), minval=-1.0, maxval=1.0) * a
+    inside = np.asarray(jax.jit(sq.ellipsoid_inside_outside)(p, a, e, n) < 0)
+    p = np.asarray(p)
+    box = float(jnp.prod(2 * a))
+    w_const = inside * box * rho0
+    w_ramp = w_const * (1 + p @ np.asarray(b))
+    octant = (p > 0) @ np.array([1, 2, 4])
+
+    def octant_masses(w):
+        vals = np.array([np.sum(w * (octant == k)) / N for k in range(8)])
+        ses = np.array([np.std(w * (octant == k)) / np.sqrt(N) for k in range(8)])
+        return vals, ses
+
+    m_const, se_const = octant_masses(w_const)
+    V = float(sq.ellipsoid_volume(a, e, n))
+    assert np.all(np.abs(m_const - rho0 * V / 8) < 4.5 * se_const)  # constant density: eight equal pieces
+    m_ramp, se_ramp = octant_masses(w_ramp)
+    assert np.ptp(m_ramp) > 20 * se_ramp.max()  # the ramp: eight different pieces
+    # the closed forms (the notebook exercise's solution) against Monte Carlo for all ten integrals
+    i = np.asarray(sq.ellipsoid_second_moments(a, e, n))
+    M, first = rho0 * V, rho0 * np.asarray(b) * i
+    S = rho0 * np.diag(i)
+    f = np.concatenate([w_ramp[:, None], w_ramp[:, None] * p, (w_ramp[:, None, None] * p[:, :, None] * p[:, None, :])[:, *np.triu_indices(3)]], 1)
+    exact = np.concatenate([[M], first, S[np.triu_indices(3)]])
+    z = (f.mean(0) - exact) / (f.std(0) / np.sqrt(N))
+    assert np.all(np.abs(z) < 4.5), z
+    assert np.all(np.abs(first) > 10 * (f.std(0) / np.sqrt(N))[1:4])  # the three first moments are not zero
+    c = first / M
+    I_c = np.diag(np.trace(S) - np.diag(S)) - M * (c @ c * np.eye(3) - np.outer(c, c))
+    off = ~np.eye(3, dtype=bool)
+    assert np.all(np.abs(I_c[off]) > 1e-3)  # products of inertia about the centre of mass
+    # negative control: the gem's seven (mass and the tensor about the origin) give a wrong tensor about c
+    I_origin = np.diag(np.trace(S) - np.diag(S))
+    assert not np.allclose(I_origin, I_c, atol=1e-3)

@@ -17,18 +17,20 @@ def superellipsoid_moment(a, e, n, p, q, s):
     return scale * x_beta(e, (2 * p + 1) / 2, (2 * q + 1) / 2) * x_beta(n, p + q + 1, (2 * s + 1) / 2)
     ### END SOLUTION
 ''',
-    # Integrates z over the shells with r^2 dr (the volume's radial factor 1/3) instead of r^3 dr (1/4):
-    # the hemisphere's centroid comes out at a3/2 instead of 3 a3/8.
-    "iii-8-centroid-solution": '''
-def half_centroid_height(a, e, n):
-    """Height of the centroid of the half z >= 0 of the superellipsoid with radii a (3,) and exponents e, n >= 0."""
+    # Forgets the parallel-axis theorem: returns the tensor about the origin (diagonal) as if it were the tensor
+    # about the centre of mass. Right for b = 0 and for the mass and the centre of mass; the products of inertia
+    # M c_j c_k (hidden test) and the Monte Carlo check of the second moments catch it.
+    "iii-8-density-solution": '''
+def varying_density_body(a, e, n, rho0, b):
+    """Mass, centre of mass (3,) and inertia tensor about it (3, 3) for the density rho0 (1 + b . x)."""
     ### BEGIN SOLUTION
-    from jax.scipy.special import gammaln
-
-    def x_beta(x, u, w):  # x * B(u x, w x), smooth at x = 0
-        return (u + w) / (u * w) * jnp.exp(gammaln(1 + u * x) + gammaln(1 + w * x) - gammaln(1 + (u + w) * x))
-
-    return jnp.asarray(a)[2] * x_beta(n, 1.0, 1.0) / x_beta(n, 1.0, 0.5)  # e cancels
+    a, b = jnp.asarray(a), jnp.asarray(b)
+    V = sq.ellipsoid_volume(a, e, n)
+    i = sq.ellipsoid_second_moments(a, e, n)
+    M = rho0 * V
+    c = b * i / V
+    I_origin = rho0 * jnp.diag(jnp.sum(i) - i)
+    return M, c, I_origin
     ### END SOLUTION
 ''',
 }
