@@ -19,13 +19,15 @@ This module is a working keyframe interpolator built on those rules, with the na
 kept as options so that their failures can be shown:
 
 * :func:`interpolate`: key times and ``4 × 4`` key matrices in, matrices at any batch of times out.
-  Rotation by slerp (GG III.1's :func:`gems.transform.quaternion.slerp`) or by Euler-angle lerp
-  (Thomas's angles, the unmatrix way); scale in log space or linearly; translation linearly, by a
-  Catmull–Rom (cardinal) spline or a natural cubic spline, optionally at constant speed; absolute or
-  relative (the gem's three-step recipe).
+  Rotation by slerp (GG III.1's :func:`gems.transform.quaternion.slerp`), by squad across keys (C¹,
+  for any key times) or by Euler-angle lerp (Thomas's angles, the unmatrix way); scale in log space
+  or linearly; translation linearly, by a Catmull–Rom (cardinal) spline or a natural cubic spline,
+  optionally at constant speed per segment or along the whole track; absolute or relative (the gem's
+  three-step recipe); affine keys, or projective keys split by GG III.2's decomposition
+  (:func:`gems.transform.projective_decomposition.affine_then_projective`).
 * The pieces: :func:`lerp`, :func:`lerp_log`, :func:`wrap_angle`, :func:`shortest_angle_delta`,
   :func:`euler_from_matrix`, :func:`matrix_from_euler`, :func:`spline_tangents`, :func:`spline`,
-  :func:`segment_lengths`.
+  :func:`segment_lengths`, :func:`squad_controls`.
 
 Conventions: column vectors, ``x_new = M @ x``; a key is ``M = T R N S`` (scale first, then the
 local shear ``N``, the rotation and the translation), as in
@@ -49,11 +51,13 @@ from gems._validate import as_float, check_trailing_shape, check_values, is_conc
 from gems.safe_math import safe_div, safe_norm
 from gems.transform import quaternion as quat
 from gems.transform.affine_decomposition import compose_linear, decompose_affine, decompose_linear
+from gems.transform.projective_decomposition import affine_then_projective
 
 __all__ = [
     "TRANSLATIONS",
     "ROTATIONS",
     "SCALES",
+    "SPEEDS",
     "lerp",
     "lerp_log",
     "wrap_angle",
@@ -63,11 +67,12 @@ __all__ = [
     "spline_tangents",
     "spline",
     "segment_lengths",
+    "squad_controls",
     "interpolate",
 ]
 
 TRANSLATIONS = ("linear", "catmull_rom", "natural")
-ROTATIONS = ("slerp", "euler")
+ROTATIONS = ("slerp", "squad", "euler")
 SCALES = ("log", "linear")
 
 _GL_NODES, _GL_WEIGHTS = (np.asarray(a) for a in np.polynomial.legendre.leggauss(8))
@@ -112,6 +117,21 @@ def shortest_angle_delta(a0, a1) -> jax.Array:
     return wrap_angle(as_float(a1, "a1") - as_float(a0, "a0"))
 
 
+def _check_finite(x, name):
+    """Eagerly, ``ValueError`` unless every entry of ``x`` is finite (NaN and inf keys are rejected)."""
+    if is_concrete(x) and not np.all(np.isfinite(np.asarray(x))):
+        raise ValueError(f"{name} must be finite (got NaN or inf)")
+
+
+def _clamp(x, lo, hi):
+    """``x`` limited to ``[lo, hi]``, with derivative 1 on the closed interval.
+
+    ``jnp.clip`` gives the derivative 1/2 where ``x`` ties a bound, which halved the velocity at every
+    key time (both bounds tie there) and quartered it at the end keys.
+    """
+    return jnp.where(x < lo, lo, jnp.where(x > hi, hi, x))
+
+
 # ---------------------------------------------------------------------------------------------
 # Thomas's Euler angles
 
@@ -124,20 +144,28 @@ def euler_from_matrix(R) -> jax.Array:
 
     Notes
     -----
-    ``ry = atan2(-R20, hypot(R00, R10))`` (accurate near ±π/2, where unmatrix's ``asin`` loses half
-    its digits), ``rx = atan2(R21, R22)``, ``rz = atan2(R10, R00)``. At gimbal lock
-    (``hypot(R00, R10) <= 16 eps``) only ``rx - rz`` or ``rx + rz`` is defined; the result then
-    has ``rz = 0`` and ``rx = atan2(-R12, R11)``. (unmatrix.c's own branch for that case,
-    ``atan2(-row[2].x, row[1].y)``, uses the wrong entry; it is unreachable in double precision
-    anyway, since ``cos(asin(±1)) ≈ 6e-17`` is not 0.)
+    ``rz = atan2(R10, R00)`` and ``ry = atan2(-R20, hypot(R00, R10))`` (accurate near ±π/2, where
+    unmatrix's ``asin`` loses half its digits). ``rx`` is *not* taken from ``atan2(R21, R22)``: near
+    gimbal lock both entries are ``O(cos ry)`` and carry rounding errors of ``O(eps)``, so ``rx`` and
+    ``rz`` would each be wrong by ``eps / cos ry`` (a round-trip error of 8e-4 at ``ry = π/2 - 1e-14``).
+    Instead ``rx`` is read off row 1 of ``Rz(rz)ᵀ R = Ry(ry) Rx(rx)``, which is ``(0, cos rx, -sin rx)``
+    whatever the accuracy of ``rz``: ``rx = atan2(sin rz R02 - cos rz R12, cos rz R11 - sin rz R01)``
+    (Day's method). The angles then rebuild ``R`` to a few ulps at, near and far from the lock. At
+    gimbal lock (``hypot(R00, R10) <= 16 eps``) only ``rx - rz`` or ``rx + rz`` is defined and the
+    result has ``rz = 0``. (unmatrix.c's own branch for that case, ``atan2(-row[2].x, row[1].y)``,
+    uses the wrong entry; it is unreachable in double precision anyway, since ``cos(asin(±1)) ≈ 6e-17``
+    is not 0.) Non-finite entries raise ``ValueError`` eagerly and give NaN under ``jit``.
     """
     R = as_float(R, "R")
     check_trailing_shape(R, (3, 3), "R")
-    c = jnp.hypot(R[..., 0, 0], R[..., 1, 0])
+    _check_finite(R, "R")
+    x0, y0 = R[..., 0, 0], R[..., 1, 0]
+    c = safe_norm(jnp.stack([x0, y0], axis=-1), axis=-1)
     ry = jnp.arctan2(-R[..., 2, 0], c)
     lock = c <= 16 * jnp.finfo(R.dtype).eps
-    rx = jnp.where(lock, jnp.arctan2(-R[..., 1, 2], R[..., 1, 1]), jnp.arctan2(R[..., 2, 1], R[..., 2, 2]))
-    rz = jnp.where(lock, jnp.zeros_like(c), jnp.arctan2(R[..., 1, 0], R[..., 0, 0]))
+    rz = jnp.arctan2(jnp.where(lock, 0.0, y0), jnp.where(lock, 1.0, x0))  # double where: no NaN gradient
+    cz, sz = jnp.cos(rz), jnp.sin(rz)
+    rx = jnp.arctan2(sz * R[..., 0, 2] - cz * R[..., 1, 2], cz * R[..., 1, 1] - sz * R[..., 0, 1])
     return jnp.stack([rx, ry, rz], axis=-1)
 
 
@@ -163,6 +191,7 @@ def _times(times) -> jax.Array:
     times = as_float(times, "times")
     if times.ndim != 1 or times.shape[0] < 2:
         raise ValueError(f"times must have shape (K,) with K >= 2 keys, got {tuple(times.shape)}")
+    _check_finite(times, "times")
     if is_concrete(times):
         d = np.diff(np.asarray(times))
         if not np.all(d > 0):
@@ -179,6 +208,7 @@ def _points(times, points) -> jax.Array:
     p = as_float(points, "points")
     if p.ndim != 2 or p.shape[0] != times.shape[0]:
         raise ValueError(f"points must have shape (K, d) with K = {times.shape[0]} keys, got {tuple(p.shape)}")
+    _check_finite(p, "points (the key positions)")
     return p
 
 
@@ -236,10 +266,10 @@ def spline_tangents(times, points, *, kind: str = "catmull_rom", tension=0.0) ->
 
 def _locate(times, t):
     """Segment index ``i`` (``(...)``, int) and local parameter ``u`` in [0, 1]; ``t`` is clamped to the keys."""
-    tc = jnp.clip(t, times[0], times[-1])
+    tc = _clamp(t, times[0], times[-1])
     i = jnp.clip(jnp.searchsorted(times, tc, side="right") - 1, 0, times.shape[0] - 2)
     u = (tc - times[i]) / (times[i + 1] - times[i])
-    return i, jnp.clip(u, 0.0, 1.0)
+    return i, _clamp(u, 0.0, 1.0)
 
 
 def _hermite(p0, p1, m0, m1, h, u):
@@ -301,30 +331,69 @@ def _arc_length_parameter(times, p, tangents, tables, i, u):
     a = j.astype(p.dtype) / n
     b = (j + 1).astype(p.dtype) / n
     rest = target - lo
-    s = a + (b - a) * jnp.clip(safe_div(rest, hi - lo), 0.0, 1.0)
+    s = a + (b - a) * _clamp(safe_div(rest, hi - lo), 0.0, 1.0)
     pieces = _segment_pieces(times, p, tangents, i)
     for _ in range(_NEWTON_STEPS):
         g = _length_between(pieces, a, s) - rest
         speed = safe_norm(_hermite_velocity(*pieces, s), axis=-1)
-        s = jnp.clip(s - safe_div(g, speed), a, b)
+        s = _clamp(s - safe_div(g, speed), a, b)
     return s
 
 
-@functools.partial(jax.jit, static_argnames=("kind", "constant_speed"))
-def _spline_core(times, p, t, tension, kind, constant_speed):
+SPEEDS = (False, True, "segment", "track")
+
+
+def _speed_mode(constant_speed):
+    """``False`` -> None, ``True``/``"segment"`` -> ``"segment"``, ``"track"`` -> ``"track"``."""
+    if isinstance(constant_speed, str):
+        if constant_speed not in ("segment", "track"):
+            raise ValueError(f"constant_speed must be one of {SPEEDS}, got {constant_speed!r}")
+        return constant_speed
+    if isinstance(constant_speed, (bool, np.bool_)):
+        return "segment" if constant_speed else None
+    raise ValueError(f"constant_speed must be one of {SPEEDS}, got {constant_speed!r}")
+
+
+def _track_locate(times, tables, t):
+    """Segment and arc-length fraction for one constant speed over the whole track.
+
+    Time runs uniformly over the total length: at ``t`` the object has covered the fraction
+    ``(t - t_0)/(t_(K-1) - t_0)`` of the whole path. Returns the segment ``i`` and the fraction ``u`` of
+    that segment's length covered. A track of zero length falls back to the key times.
+    """
+    seg = tables[:, -1]
+    cum = jnp.concatenate([jnp.zeros_like(seg[:1]), jnp.cumsum(seg)])
+    total = cum[-1]
+    tc = _clamp(t, times[0], times[-1])
+    S = (tc - times[0]) / (times[-1] - times[0]) * total
+    last = times.shape[0] - 2
+    i = jnp.clip(jnp.searchsorted(cum, S, side="right") - 1, 0, last)
+    u = _clamp(safe_div(S - cum[i], seg[i]), 0.0, 1.0)
+    end = (tc >= times[-1]) & (seg[-1] == 0)  # a last segment of zero length: still reach the last key
+    i, u = jnp.where(end, last, i), jnp.where(end, jnp.ones_like(u), u)
+    i0, u0 = _locate(times, t)
+    zero = total == 0
+    return jnp.where(zero, i0, i), jnp.where(zero, u0, u)
+
+
+def _spline_eval(times, p, tangents, tables, t, mode):
+    """Positions ``(..., d)``, and the segment ``i`` and fraction ``u`` that the other parts of a key follow."""
+    if mode == "track":
+        i, u = _track_locate(times, tables, t)
+    else:
+        i, u = _locate(times, t)
+    s = u if mode is None else _arc_length_parameter(times, p, tangents, tables, i, u)
+    return _hermite(*_segment_pieces(times, p, tangents, i), s), i, u
+
+
+@functools.partial(jax.jit, static_argnames=("kind", "mode"))
+def _spline_core(times, p, t, tension, kind, mode):
     tangents = _tangents(times, p, kind, tension)
-    tables = _length_tables(times, p, tangents) if constant_speed else None
-    return _spline_eval(times, p, tangents, tables, t)
+    tables = _length_tables(times, p, tangents) if mode is not None else None
+    return _spline_eval(times, p, tangents, tables, t, mode)[0]
 
 
-def _spline_eval(times, p, tangents, tables, t):
-    i, u = _locate(times, t)
-    if tables is not None:
-        u = _arc_length_parameter(times, p, tangents, tables, i, u)
-    return _hermite(*_segment_pieces(times, p, tangents, i), u)
-
-
-def spline(times, points, t, *, kind: str = "catmull_rom", tension=0.0, constant_speed: bool = False) -> jax.Array:
+def spline(times, points, t, *, kind: str = "catmull_rom", tension=0.0, constant_speed: bool | str = False) -> jax.Array:
     """Evaluate a translation spline through key positions at times ``t``.
 
     Parameters
@@ -333,10 +402,14 @@ def spline(times, points, t, *, kind: str = "catmull_rom", tension=0.0, constant
     points : (K, d) key positions.
     t : (...) evaluation times; clamped to ``[times[0], times[-1]]`` (the first and last keys hold).
     kind, tension : see :func:`spline_tangents`.
-    constant_speed : bool
-        If true, each segment is reparameterised by arc length (GG III.5, p. 123): the path is the
-        same curve, but equal time steps inside a segment cover equal distances, so the speed is
-        constant between two keys (and the keys are still reached at their times).
+    constant_speed : {False, True, "segment", "track"}
+        ``True`` (or ``"segment"``): each segment is reparameterised by arc length (GG III.5, p. 123):
+        the path is the same curve, but equal time steps inside a segment cover equal distances, so
+        the speed is constant between two keys, and the keys are still reached at their times (the
+        speed changes at the keys, by the ratio of the segments' lengths per duration).
+        ``"track"``: one speed over the whole track, total length over total time; the key
+        positions are then passed at the times that split the duration in proportion to the arc
+        length, not at their key times (only the first and the last are kept).
 
     Returns
     -------
@@ -348,8 +421,17 @@ def spline(times, points, t, *, kind: str = "catmull_rom", tension=0.0, constant
     the arc length ``s(u) = ∫ |dp/du|`` is tabulated at 17 points per segment with 8-point
     Gauss–Legendre quadrature; ``s(u*) = u · s(1)`` is then solved by locating the sub-interval and
     four safeguarded Newton steps (each with its own quadrature), differentiable throughout.
-    A segment of zero length stays put. Under ``jit`` non-increasing times give NaN or wrong
-    segments; eagerly they raise ``ValueError``.
+    A segment of zero length stays put.
+
+    *Derivatives at key times* (``jax.jacfwd``/``jacrev`` in ``t``) are those of the segment that
+    starts at the key (at the last key: of the segment that ends there), i.e. the right-sided
+    derivative. The Catmull–Rom and natural splines are C¹, so this is *the* velocity there; for
+    ``"linear"`` and for ``constant_speed="segment"`` the velocity jumps at interior keys and the
+    right-sided one is returned. Before the first key and after the last the position holds and the
+    derivative is 0.
+
+    Non-finite keys or times raise ``ValueError`` eagerly; a NaN evaluation time gives NaN. Under
+    ``jit`` non-increasing times give NaN or wrong segments; eagerly they raise ``ValueError``.
     """
     _check_kind(kind)
     times = _times(times)
@@ -357,7 +439,7 @@ def spline(times, points, t, *, kind: str = "catmull_rom", tension=0.0, constant
     t = as_float(t, "t")
     dtype = jnp.result_type(times, p, t)
     return _spline_core(times.astype(dtype), p.astype(dtype), t.astype(dtype), as_float(tension, "tension").astype(dtype),
-                        kind=kind, constant_speed=bool(constant_speed))
+                        kind=kind, mode=_speed_mode(constant_speed))
 
 
 def segment_lengths(times, points, *, kind: str = "catmull_rom", tension=0.0) -> jax.Array:
@@ -383,13 +465,85 @@ def _blend_scale(s0, s1, u, scale):
     return s0 + u * (s1 - s0)
 
 
-@functools.partial(jax.jit, static_argnames=("translation", "constant_speed", "rotation", "relative"))
-def _prepare(times, M, tension, translation, constant_speed, rotation, relative):
+def _quaternion_chain(q):
+    """Unit quaternions with signs chosen so that consecutive keys have ``q_i · q_(i+1) >= 0``."""
+    q = q / jnp.linalg.norm(q, axis=-1, keepdims=True)
+    flip = jnp.where(jnp.sum(q[1:] * q[:-1], axis=-1) < 0, -1.0, 1.0).astype(q.dtype)
+    sign = jnp.concatenate([jnp.ones_like(flip[:1]), jnp.cumprod(flip)])
+    return q * sign[:, None]
+
+
+def squad_controls(times, quaternions) -> tuple[jax.Array, jax.Array]:
+    """Shoemake's squad control points for keys at any (strictly increasing) times, C¹ in time.
+
+    Parameters
+    ----------
+    times : (K,) key times. quaternions : (K, 4) key orientations, scalar first.
+
+    Returns
+    -------
+    q : (K, 4) the keys, normalised, with signs chained so that ``q_i · q_(i+1) >= 0``.
+    s : (K, 4) the inner control points ``s_i = q_i exp(a_i)``.
+
+    Notes
+    -----
+    Squad on segment ``i`` is ``slerp(slerp(q_i, q_(i+1), u), slerp(s_i, s_(i+1), u), 2u(1-u))``, the two
+    outer slerps taken along ``a exp(w log(a* b))`` without the shortest-arc flip (a flip inside a
+    segment would be a jump). At
+    ``u = 0`` its body-frame derivative is ``q⁻¹ dq/du = L_i + 2 a_i`` and at ``u = 1`` it is
+    ``L_i - 2 a_(i+1)``, with ``L_i = log(q_i* q_(i+1))`` (a pure quaternion). Asking the two sides
+    of key ``i`` for the same ``dq/dt`` (divide by the durations ``h_(i-1)``, ``h_i``) gives
+
+    ``a_i = (h_i L_(i-1) - h_(i-1) L_i) / (2 (h_(i-1) + h_i))``,
+
+    and the common velocity ``q⁻¹ dq/dt = (L_(i-1) + L_i)/(t_(i+1) - t_(i-1))`` (the rotational
+    Catmull–Rom tangent). For equal durations this is Shoemake's
+    ``a_i = -(log(q_i* q_(i+1)) + log(q_i* q_(i-1)))/4``. The end keys get ``a = 0`` (``s = q``).
+    """
+    times = _times(times)
+    q = as_float(quaternions, "quaternions")
+    if q.ndim != 2 or q.shape != (times.shape[0], 4):
+        raise ValueError(f"quaternions must have shape (K, 4) with K = {times.shape[0]}, got {tuple(q.shape)}")
+    _check_finite(q, "quaternions")
+    return _squad_controls(times, q.astype(jnp.result_type(times, q)))
+
+
+def _squad_controls(times, q):
+    q = _quaternion_chain(q)
+    L = quat.log(quat.multiply(quat.conjugate(q[:-1]), q[1:]))[:, 1:]  # (K-1, 3)
+    h = jnp.diff(times)[:, None]
+    inner = (h[1:] * L[:-1] - h[:-1] * L[1:]) / (2 * (h[:-1] + h[1:]))
+    a = jnp.concatenate([jnp.zeros_like(L[:1]), inner, jnp.zeros_like(L[:1])])
+    s = quat.multiply(q, quat.exp(jnp.concatenate([jnp.zeros_like(a[:, :1]), a], axis=-1)))
+    return q, s
+
+
+def _slerp_along(a, b, w):
+    """``a exp(w log(a* b))``: slerp *without* the shortest-arc sign flip (unit ``a``, ``b``).
+
+    Squad's inner slerps must not flip: their end points are not keys, their dot product can change
+    sign inside a segment, and a flip there would make the rotation jump.
+    """
+    return quat.multiply(a, quat.exp(w[..., None] * quat.log(quat.multiply(quat.conjugate(a), b))))
+
+
+def _squad(q0, q1, s0, s1, u):
+    return _slerp_along(quat.slerp(q0, q1, u), _slerp_along(s0, s1, u), 2 * u * (1 - u))
+
+
+@functools.partial(jax.jit, static_argnames=("translation", "mode", "rotation", "relative", "perspective"))
+def _prepare(times, M, tension, translation, mode, rotation, relative, perspective):
     """Everything that depends on the keys only: per-segment start and end components, ``(K-1, ...)``."""
+    if perspective:
+        pf = affine_then_projective(M)  # M = P* A, P* = [[I, 0], [Ωᵀ, d*]]
+        M, proj = pf.affine, jnp.concatenate([pf.omega, pf.d_star[:, None]], axis=-1)
+    else:
+        proj = None
     keys = decompose_affine(M)
     pos = keys.translation
     tangents = _tangents(times, pos, translation, tension)
-    tables = _length_tables(times, pos, tangents) if constant_speed else None
+    tables = _length_tables(times, pos, tangents) if mode is not None else None
+    squad_s = None
     if relative:
         L = M[..., :3, :3]
         f = decompose_linear(jnp.linalg.solve(L[:-1], L[1:]))  # D_i = L_i⁻¹ L_(i+1)
@@ -405,28 +559,39 @@ def _prepare(times, M, tension, translation, constant_speed, rotation, relative)
     else:
         s0, s1 = keys.scale[:-1], keys.scale[1:]
         h0, h1 = keys.shear[:-1], keys.shear[1:]
-        r = keys.quaternion if rotation == "slerp" else euler_from_matrix(keys.rotation)
+        if rotation == "squad":
+            r, sq = _squad_controls(times, keys.quaternion)
+            squad_s = (sq[:-1], sq[1:])
+        else:
+            r = keys.quaternion if rotation == "slerp" else euler_from_matrix(keys.rotation)
         r0, r1 = r[:-1], r[1:]
         base = None
-    return dict(pos=pos, tangents=tangents, tables=tables, s0=s0, s1=s1, h0=h0, h1=h1, r0=r0, r1=r1, base=base)
+    p0, p1 = (None, None) if proj is None else (proj[:-1], proj[1:])
+    return dict(pos=pos, tangents=tangents, tables=tables, s0=s0, s1=s1, h0=h0, h1=h1, r0=r0, r1=r1, base=base,
+                squad=squad_s, p0=p0, p1=p1)
 
 
-@functools.partial(jax.jit, static_argnames=("scale", "rotation"))
-def _evaluate(times, prep, t, scale, rotation):
-    pos = _spline_eval(times, prep["pos"], prep["tangents"], prep["tables"], t)
-    i, u = _locate(times, t)
+@functools.partial(jax.jit, static_argnames=("scale", "rotation", "mode"))
+def _evaluate(times, prep, t, scale, rotation, mode):
+    pos, i, u = _spline_eval(times, prep["pos"], prep["tangents"], prep["tables"], t, mode)
     ub = u[..., None]
     s = _blend_scale(prep["s0"][i], prep["s1"][i], ub, scale)
     shear = prep["h0"][i] + ub * (prep["h1"][i] - prep["h0"][i])
     if rotation == "slerp":
         R = quat.to_matrix(quat.slerp(prep["r0"][i], prep["r1"][i], u))
+    elif rotation == "squad":
+        R = quat.to_matrix(_squad(prep["r0"][i], prep["r1"][i], prep["squad"][0][i], prep["squad"][1][i], u))
     else:
         R = matrix_from_euler(prep["r0"][i] + ub * (prep["r1"][i] - prep["r0"][i]))
     lin = compose_linear(s, shear, R)
     if prep["base"] is not None:
         lin = prep["base"][i] @ lin
     top = jnp.concatenate([lin, pos[..., :, None]], axis=-1)
-    bottom = jnp.broadcast_to(jnp.array([0.0, 0.0, 0.0, 1.0], top.dtype), top.shape[:-2] + (1, 4))
+    if prep["p0"] is None:
+        bottom = jnp.broadcast_to(jnp.array([0.0, 0.0, 0.0, 1.0], top.dtype), top.shape[:-2] + (1, 4))
+    else:  # P*(u) A(u): the last row is (Ωᵀ L, Ω · t + d*), with (Ω, d*) blended linearly
+        w = prep["p0"][i] + ub * (prep["p1"][i] - prep["p0"][i])
+        bottom = (jnp.einsum("...i,...ij->...j", w[..., :3], top) + w[..., 3:] * jnp.array([0.0, 0.0, 0.0, 1.0], top.dtype))[..., None, :]
     return jnp.concatenate([top, bottom], axis=-2)
 
 
@@ -437,43 +602,58 @@ def interpolate(
     *,
     translation: str = "catmull_rom",
     tension=0.0,
-    constant_speed: bool = False,
+    constant_speed: bool | str = False,
     scale: str = "log",
     rotation: str = "slerp",
     relative: bool = False,
+    perspective: bool = False,
 ) -> jax.Array:
-    """Keyframe interpolation of affine transformations by their decomposed parts (GG III.5).
+    """Keyframe interpolation of affine (or projective) transformations by their decomposed parts (GG III.5).
 
     Parameters
     ----------
     times : array_like, shape ``(K,)``
         Strictly increasing key times, ``K >= 2``.
     matrices : array_like, shape ``(K, 4, 4)`` or ``(K, 3, 4)``
-        Nonsingular affine key matrices (column vectors; last row ``(0, 0, 0, 1)``).
+        Nonsingular key matrices (column vectors). Affine (last row ``(0, 0, 0, 1)``) unless
+        ``perspective=True``.
     t : array_like, shape ``(...)``
         Evaluation times; clamped to ``[times[0], times[-1]]``.
     translation : {"catmull_rom", "natural", "linear"}
         How the key positions are joined (the gem: a spline). See :func:`spline_tangents`.
     tension : float
         Cardinal-spline tension (``"catmull_rom"`` only).
-    constant_speed : bool
-        Reparameterise each translation segment by arc length (the gem's "subdividing motion").
+    constant_speed : {False, True, "segment", "track"}
+        ``True``/``"segment"``: reparameterise each translation segment by arc length (the gem's
+        "subdividing motion"); keys are still reached at their times. ``"track"``: one speed along the
+        whole translation path; every key (its whole matrix) is then reached when the path passes its
+        position, at the time that splits the duration in proportion to arc length, and the other
+        parts of a segment follow the fraction of its length covered. See :func:`spline`.
     scale : {"log", "linear"}
         Per segment, ``|s|`` geometric (the gem) or linear.
-    rotation : {"slerp", "euler"}
-        Per segment, slerp of the key quaternions (shortest arc, constant angular speed), or linear
-        interpolation of Thomas's Euler angles (what an unmatrix-based system does; shown in the
-        chapter to fail).
+    rotation : {"slerp", "squad", "euler"}
+        ``"slerp"``: per segment, slerp of the key quaternions (shortest arc, constant angular speed;
+        the angular velocity jumps at keys). ``"squad"``: Shoemake's spherical quadrangle across all
+        keys, with the control points of :func:`squad_controls` (C¹ in time: the angular velocity is
+        continuous at the keys, for any key times). ``"euler"``: linear interpolation of Thomas's
+        Euler angles (what an unmatrix-based system does; shown in the chapter to fail).
     relative : bool
         The gem's recipe: interpolate each segment as the motion ``D = L_i⁻¹ L_(i+1)`` of the linear
         parts relative to the first key, from the identity to ``D``, and apply it after ``L_i``.
         Translation is interpolated in world coordinates either way: with ``"linear"`` this is
-        exactly the gem's recipe, since ``M_i D(u)`` moves the origin on the straight line.
+        exactly the gem's recipe, since ``M_i D(u)`` moves the origin on the straight line. Not
+        with ``"squad"``, which spans several segments (``ValueError``).
+    perspective : bool
+        Accept projective keys ``[[L, t], [nᵀ, d]]``: each is split by GG III.2's second decomposition
+        (:func:`gems.transform.projective_decomposition.affine_then_projective`) as
+        ``M = P* A``, ``P* = [[I, 0], [Ωᵀ, d*]]``; the affine factor ``A`` is interpolated as above
+        and the perspective parameters ``(Ω, d*)`` linearly (the gem, p. 123), then ``P*(u) A(u)``.
 
     Returns
     -------
     jax.Array, shape ``t.shape + (4, 4)``
-        The interpolated matrices. At ``t = times[k]`` they equal the keys (to rounding).
+        The interpolated matrices. At ``t = times[k]`` they equal the keys (to rounding), except
+        with ``constant_speed="track"``, which passes the keys at other times.
 
     Notes
     -----
@@ -483,20 +663,29 @@ def interpolate(
     ``s_i^(1-u) s_(i+1)^u``, the shear linear, the rotation ``slerp(q_i, q_(i+1), u)``, the translation
     a spline in ``t``, and the matrix is recomposed. Because the scales stay positive and the
     rotation proper, ``det M(t) = s1 s2 s3 > 0`` throughout, which entrywise matrix interpolation
-    does not guarantee (see the chapter).
+    does not guarantee (see the chapter). With ``perspective=True``, ``det M(t) = s1 s2 s3 d*(t)``.
 
-    Keys whose determinants have opposite signs cannot be joined by nonsingular matrices: called
-    eagerly that raises ``ValueError``; under ``jit`` (with ``scale="log"``) the sign of the
-    segment's first key is used throughout. A singular key raises ``ValueError`` eagerly and gives
-    NaN under ``jit``. Differentiable in the keys and in ``t`` (away from key times, where the
-    derivative jumps). Jit with the options static, e.g. ``jax.jit(interpolate,
-    static_argnames=("translation", "constant_speed", "scale", "rotation", "relative"))``.
+    Keys whose determinants (or, with ``perspective``, whose ``d*``) have opposite signs cannot be
+    joined by nonsingular matrices: called eagerly that raises ``ValueError``; under ``jit`` (with
+    ``scale="log"``) the sign of the segment's first key is used throughout. A singular key and a
+    non-finite key raise ``ValueError`` eagerly; under ``jit`` they give NaN. A NaN evaluation time
+    gives NaN.
+
+    Differentiable in the keys and in ``t``. At a key time the derivative in ``t`` is that of the
+    segment starting there (the last key: ending there): the velocity of a Catmull–Rom or natural
+    translation and the angular velocity of squad are continuous there, while slerp's angular
+    velocity, linear scale and shear rates, and the speed of ``constant_speed="segment"`` jump, and
+    the right-sided value is returned. Jit with the options static, e.g. ``jax.jit(interpolate,
+    static_argnames=("translation", "constant_speed", "scale", "rotation", "relative", "perspective"))``.
     """
     _check_kind(translation)
     if rotation not in ROTATIONS:
         raise ValueError(f"rotation must be one of {ROTATIONS}, got {rotation!r}")
     if scale not in SCALES:
         raise ValueError(f"scale must be one of {SCALES}, got {scale!r}")
+    if rotation == "squad" and relative:
+        raise ValueError("rotation='squad' spans several segments: it cannot be combined with relative=True")
+    mode = _speed_mode(constant_speed)
     times = _times(times)
     M = as_float(matrices, "matrices")
     if M.ndim != 3 or M.shape[0] != times.shape[0] or M.shape[-1] != 4 or M.shape[-2] not in (3, 4):
@@ -506,11 +695,24 @@ def interpolate(
     t = as_float(t, "t")
     dtype = jnp.result_type(times, M, t)
     times, M, t = times.astype(dtype), M.astype(dtype), t.astype(dtype)
+    _check_finite(M, "matrices (the keys)")
     if is_concrete(M):
-        decompose_affine(M)  # raises on a singular key or a non-affine last row
-        det = np.linalg.det(np.asarray(M[:, :3, :3], np.float64))
+        if perspective:
+            pf = affine_then_projective(M)  # raises where L is singular
+            affine, d_star = pf.affine, np.asarray(pf.d_star, np.float64)
+            if np.any(d_star == 0):
+                raise ValueError("a key is singular (d* = d - t . L^-T n = 0): it has no inverse to interpolate")
+            if np.any(np.sign(d_star[1:]) != np.sign(d_star[:-1])):
+                raise ValueError("consecutive keys have perspective parts d* of opposite sign: the blend would pass "
+                                 "through a singular matrix")
+        else:
+            affine = M
+            if not np.allclose(np.asarray(M[:, 3]), [0.0, 0.0, 0.0, 1.0], rtol=0, atol=0):
+                raise ValueError("matrices must be affine (last row (0, 0, 0, 1)); pass perspective=True for projective keys")
+        decompose_affine(affine)  # raises on a singular key
+        det = np.linalg.det(np.asarray(affine[:, :3, :3], np.float64))
         if np.any(np.sign(det[1:]) != np.sign(det[:-1])):
             raise ValueError("consecutive keys have determinants of opposite sign: no nonsingular motion joins them")
     prep = _prepare(times, M, as_float(tension, "tension").astype(dtype), translation=translation,
-                    constant_speed=bool(constant_speed), rotation=rotation, relative=bool(relative))
-    return _evaluate(times, prep, t, scale=scale, rotation=rotation)
+                    mode=mode, rotation=rotation, relative=bool(relative), perspective=bool(perspective))
+    return _evaluate(times, prep, t, scale=scale, rotation=rotation, mode=mode)

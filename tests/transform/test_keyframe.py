@@ -377,3 +377,329 @@ def test_bad_inputs():
         kf.euler_from_matrix(jnp.eye(4))
     with pytest.raises(ValueError):
         kf.matrix_from_euler(jnp.zeros(2))
+
+
+# ------------------------------------------------------------------ derivatives at key times (issue 8)
+
+CHAPTER_TIMES = np.array([0.0, 1.0, 2.0, 3.0])
+CHAPTER_POS = np.array([[0.0, 0, 0], [2.5, 1.5, 0], [5, -1, 1], [7, 0.5, 0]])
+
+
+def _reference_velocity(kind, constant_speed, k):
+    """dp/dt at key k, from scipy's curves: the one-sided value of the segment that starts at the key
+    (the one that ends there for the last key). Constant speed: the segment's length / duration along
+    the unit tangent."""
+    T, P = CHAPTER_TIMES, CHAPTER_POS
+    seg = min(k, len(T) - 2)
+    side = T[k]  # scipy evaluates a breakpoint on the segment to its right (the last one: to its left)
+    if kind == "linear":
+        chord = (P[seg + 1] - P[seg]) / (T[seg + 1] - T[seg])
+        v = chord
+        curve_d = None
+    elif kind == "natural":
+        curve_d = CubicSpline(T, P, bc_type="natural").derivative()
+        v = curve_d(side)
+    else:
+        m = np.empty_like(P)
+        m[1:-1] = (P[2:] - P[:-2]) / (T[2:] - T[:-2])[:, None]
+        m[0], m[-1] = (P[1] - P[0]) / (T[1] - T[0]), (P[-1] - P[-2]) / (T[-1] - T[-2])
+        curve_d = CubicHermiteSpline(T, P, m).derivative()
+        v = curve_d(side)
+    if not constant_speed:
+        return np.asarray(v)
+    if curve_d is None:
+        length = np.linalg.norm(P[seg + 1] - P[seg])
+    else:
+        length = quad(lambda s: np.linalg.norm(curve_d(s)), T[seg], T[seg + 1], epsabs=1e-12)[0]
+    return length / (T[seg + 1] - T[seg]) * v / np.linalg.norm(v)
+
+
+@pytest.mark.parametrize("kind", kf.TRANSLATIONS)
+def test_spline_velocity_at_key_times(kind, x64):
+    # Frames on keys are the common case. jnp.clip's derivative at a tie is 1/2, which used to halve the
+    # velocity at interior keys and quarter it at the end keys. Reference: scipy's curves (above), and a
+    # one-sided second-order difference of our own positions into the segment that starts (ends) there.
+    times, pos = jnp.asarray(CHAPTER_TIMES), jnp.asarray(CHAPTER_POS)
+    K, h = len(CHAPTER_TIMES), 1e-5
+    into = np.where(np.arange(K) < K - 1, 1.0, -1.0)  # the direction into the segment of each key
+    stencil = np.concatenate([CHAPTER_TIMES + into * j * h for j in range(3)] + [CHAPTER_TIMES[1:-1] + s * h for s in (1, -1)])
+    for cs in (False, True):
+        f = lambda s: kf.spline(times, pos, s, kind=kind, constant_speed=cs)  # noqa: B023, E731
+        ref = np.stack([_reference_velocity(kind, cs, k) for k in range(K)])
+        # reverse mode of the arc-length solver is the costliest compilation: once (the code is shared by the kinds)
+        for jac in (jax.jacfwd, jax.jacrev) if (kind == "catmull_rom" or not cs) else (jax.jacfwd,):
+            np.testing.assert_allclose(jax.vmap(jac(f))(times), ref, rtol=1e-7, atol=1e-9, err_msg=f"{kind} cs={cs} {jac.__name__}")
+        p = np.asarray(f(jnp.asarray(stencil)))
+        p0, p1, p2 = p[:K], p[K : 2 * K], p[2 * K : 3 * K]
+        np.testing.assert_allclose(into[:, None] * (-3 * p0 + 4 * p1 - p2) / (2 * h), ref, rtol=1e-5, atol=1e-6)
+        # a C¹ curve has one velocity at an interior key: the central difference agrees to O(h) (the
+        # acceleration jumps there for Catmull-Rom, by 4.5, so the error is about h * 4.5 / 4)
+        if kind != "linear" and not cs:
+            central = (p[3 * K : 3 * K + K - 2] - p[3 * K + K - 2 :]) / (2 * h)
+            np.testing.assert_allclose(central, ref[1:-1], atol=3e-5)
+
+
+def test_interpolate_translation_velocity_at_key_times(x64):
+    times = jnp.asarray(CHAPTER_TIMES)
+    M = compose_affine(jnp.ones((4, 3)), None, quat.identity((4,), jnp.float64), jnp.asarray(CHAPTER_POS))
+    # the interpolator locates segments as spline() does (tested above for every mode): one compiled check,
+    # in the mode with the most clamps (time, segment fraction, sub-interval, Newton steps)
+    vel = jax.vmap(jax.jacfwd(lambda s: kf.interpolate(times, M, s, constant_speed=True)[:3, 3]))(times)
+    ref = np.stack([_reference_velocity("catmull_rom", True, k) for k in range(4)])
+    np.testing.assert_allclose(vel, ref, rtol=1e-7, atol=1e-9)
+
+
+# ------------------------------------------------------------------ Euler angles near gimbal lock (issue 8)
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_euler_round_trip_near_gimbal_lock_against_scipy(sign, x64):
+    # Just outside the lock tolerance rx and rz used to come from rounding noise: at ry = π/2 - 1e-14 the
+    # round trip lost 7.9e-4. scipy's as_euler loses a few ulps; so must we, at and near the lock.
+    for gap in (0.0, 1e-16, 1e-15, 3e-15, 1e-14, 1e-13, 1e-12, 1e-10, 1e-8, 1e-4):
+        for rx, rz in ((0.8, 0.3), (-2.9, 3.0), (0.0, -1.2)):
+            M = Rotation.from_euler("xyz", [rx, sign * (np.pi / 2 - gap), rz]).as_matrix()
+            ours = np.asarray(kf.euler_from_matrix(M))
+            err = np.abs(Rotation.from_euler("xyz", ours).as_matrix() - M).max()
+            err_rebuilt = np.abs(np.asarray(kf.matrix_from_euler(ours)) - M).max()
+            theirs = np.abs(Rotation.from_euler("xyz", Rotation.from_matrix(M).as_euler("xyz")).as_matrix() - M).max()
+            assert max(err, err_rebuilt) <= max(2 * theirs, 2e-15), (gap, rx, rz, err, theirs)
+            assert abs(ours[1]) <= np.pi / 2 and abs(ours[0]) <= np.pi and abs(ours[2]) <= np.pi
+
+
+def test_euler_round_trip_near_gimbal_lock_float32():
+    for gap in (0.0, 1e-7, 1e-6, 1e-5, 1e-3):
+        M = Rotation.from_euler("xyz", [0.8, np.pi / 2 - gap, 0.3]).as_matrix().astype(np.float32)
+        e = kf.euler_from_matrix(jnp.asarray(M))
+        assert e.dtype == jnp.float32
+        assert np.abs(np.asarray(kf.matrix_from_euler(e)) - M).max() < 1e-6
+
+
+# ------------------------------------------------------------------ non-finite inputs (issue 8)
+
+
+def test_non_finite_keys_raise():
+    times, M, pos, _ = _keys(jnp.float32)
+    for bad in (np.nan, np.inf):
+        with pytest.raises(ValueError, match="finite"):
+            kf.interpolate(times, M.at[1, 0, 0].set(bad), 0.5)
+        with pytest.raises(ValueError, match="finite"):
+            kf.interpolate(times, M.at[2, 1, 3].set(bad), 0.5)
+        with pytest.raises(ValueError, match="finite"):
+            kf.interpolate(times.at[1].set(bad), M, 0.5)
+        with pytest.raises(ValueError, match="finite"):
+            kf.spline(times, pos.at[0, 1].set(bad), 0.5)
+        with pytest.raises(ValueError, match="finite"):
+            kf.segment_lengths(times, pos.at[3, 2].set(bad))
+        with pytest.raises(ValueError, match="finite"):
+            kf.euler_from_matrix(jnp.eye(3).at[0, 0].set(bad))
+    # a NaN evaluation time is not an error: it gives NaN, as in NumPy
+    assert bool(jnp.all(jnp.isnan(kf.spline(times, pos, jnp.nan))))
+
+
+# ------------------------------------------------------------------ squad across keys (C¹ rotation)
+
+
+def _rigid_keys():
+    times, _, pos, q = _keys()
+    return times, compose_affine(jnp.ones(3), None, q, pos), q
+
+
+def _body_rates(R, tk, h):
+    """Body angular velocity just before and just after tk, from rotation matrices at tk - h, tk, tk + h."""
+    before, at, after = (Rotation.from_matrix(np.asarray(m)) for m in R)
+    return (before.inv() * at).as_rotvec() / h, (at.inv() * after).as_rotvec() / h
+
+
+def test_squad_angular_velocity_is_continuous_at_keys(x64):
+    # Non-uniform key times (0, 1, 2.5, 3): Shoemake's equal-spacing controls would not be C¹ here.
+    times, M, q = _rigid_keys()
+    h = 1e-6
+    T = np.asarray(times)
+    stencil = jnp.asarray(np.concatenate([[tk - h, tk, tk + h] for tk in T[1:-1]]))
+    for rotation, c1 in (("squad", True), ("slerp", False)):
+        R = np.asarray(kf.interpolate(times, M, stencil, rotation=rotation))[:, :3, :3].reshape(-1, 3, 3, 3)
+        for k, tk in enumerate(T[1:-1], start=1):
+            left, right = _body_rates(R[k - 1], tk, h)
+            if not c1:  # negative control: slerp's angular velocity jumps at every key
+                assert np.linalg.norm(left - right) > 0.1
+                continue
+            np.testing.assert_allclose(left, right, atol=1e-4)
+            # the common rate is the rotational Catmull-Rom tangent (rotvec(q_(k-1)* q_k) + rotvec(q_k* q_(k+1)))/(t_(k+1) - t_(k-1))
+            keys = Rotation.from_quat(np.asarray(q), scalar_first=True)
+            ref = ((keys[k - 1].inv() * keys[k]).as_rotvec() + (keys[k].inv() * keys[k + 1]).as_rotvec()) / (T[k + 1] - T[k - 1])
+            np.testing.assert_allclose(0.5 * (left + right), ref, atol=1e-4)
+
+
+def test_squad_is_smooth_inside_segments_with_large_turns(x64):
+    # The chapter's keys turn by up to 170°: the inner control points of neighbouring keys are then far
+    # apart, and a shortest-arc flip of the inner slerps would make the rotation jump inside a segment.
+    times = jnp.array([0.0, 1.0, 2.0, 3.0])
+    q = quat.from_axis_angle(jnp.array([[0.0, 0, 1], [0, 0, 1], [1, 1, 0], [0, 1, 0]]), jnp.radians(jnp.array([0.0, 170, 120, -60])))
+    M = compose_affine(jnp.ones(3), None, q, jnp.zeros((4, 3)))
+    t = jnp.linspace(0.0, 3.0, 601)
+    R = Rotation.from_matrix(np.asarray(kf.interpolate(times, M, t, rotation="squad"))[:, :3, :3])
+    rate = (R[:-1].inv() * R[1:]).as_rotvec() / float(t[1] - t[0])
+    assert np.abs(np.diff(rate, axis=0)).max() < 0.1  # (a flip jumps by more than 1)
+
+
+def _qmul(p, q):
+    w1, x1, y1, z1 = p
+    w2, x2, y2, z2 = q
+    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+
+
+def _arc(a, b, w):
+    """Along the great circle from a to b (no sign flip), the two-term formula."""
+    theta = np.arccos(np.clip(a @ b, -1, 1))
+    return a if theta < 1e-12 else (np.sin((1 - w) * theta) * a + np.sin(w * theta) * b) / np.sin(theta)
+
+
+def test_squad_reproduces_keys_and_shoemakes_formula(x64):
+    # Equal durations: the controls are Shoemake's s_i = q_i exp(-(log(q_i* q_(i+1)) + log(q_i* q_(i-1)))/4);
+    # written here in numpy, with scipy's rotation vectors for the logarithms (rotvec = 2 log).
+    _, _, pos, q = _keys()
+    times = jnp.array([0.0, 1.0, 2.0, 3.0])
+    M = compose_affine(jnp.ones(3), None, q, pos)
+    t = jnp.concatenate([times, jnp.linspace(0.05, 2.95, N - 4)])
+    out = np.asarray(kf.interpolate(times, M, t, rotation="squad"))
+    np.testing.assert_allclose(out[:4], M, atol=1e-12)
+    qs = [np.asarray(q[0])]
+    for k in range(1, 4):  # chain the signs
+        nxt = np.asarray(q[k])
+        qs.append(nxt if nxt @ qs[-1] >= 0 else -nxt)
+    rot = Rotation.from_quat(np.stack(qs), scalar_first=True)
+    ctrl = [qs[0]]
+    for i in (1, 2):
+        a = -((rot[i].inv() * rot[i + 1]).as_rotvec() + (rot[i].inv() * rot[i - 1]).as_rotvec()) / 8  # log = rotvec / 2
+        ctrl.append(_qmul(qs[i], Rotation.from_rotvec(2 * a).as_quat(scalar_first=True)))  # exp(a)
+    ctrl.append(qs[3])
+    for s, R in zip(np.asarray(t[4:]), out[4:, :3, :3]):
+        i = min(int(s), 2)
+        u = s - i
+        ref = _arc(_arc(qs[i], qs[i + 1], u), _arc(ctrl[i], ctrl[i + 1], u), 2 * u * (1 - u))
+        np.testing.assert_allclose(R, Rotation.from_quat(ref, scalar_first=True).as_matrix(), atol=1e-12)
+
+
+def test_squad_on_a_great_circle_is_slerp(x64):
+    # Equal turns about one axis at equal durations: every a_i = 0 and squad is slerp.
+    times = jnp.array([0.0, 1.0, 2.0, 3.0])
+    q = quat.from_axis_angle(jnp.tile(jnp.array([0.3, -0.5, 0.8]), (4, 1)), jnp.array([0.0, 0.7, 1.4, 2.1]))
+    M = compose_affine(jnp.ones(3), None, q, jnp.zeros((4, 3)))
+    t = jnp.linspace(0, 3, N)
+    np.testing.assert_allclose(kf.interpolate(times, M, t, rotation="squad"), kf.interpolate(times, M, t), atol=1e-12)
+    qq, s = kf.squad_controls(times, -q)  # signs are chained and the keys normalised
+    np.testing.assert_allclose(s, qq, atol=1e-15)
+    with pytest.raises(ValueError, match="squad"):
+        kf.interpolate(times, M, t, rotation="squad", relative=True)
+
+
+# ------------------------------------------------------------------ one speed across all keys
+
+
+def test_constant_speed_across_the_whole_track(x64):
+    times, pos = jnp.asarray(CHAPTER_TIMES), jnp.asarray(CHAPTER_POS)
+    lengths = np.asarray(kf.segment_lengths(times, pos))
+    total, T = lengths.sum(), CHAPTER_TIMES[-1] - CHAPTER_TIMES[0]
+    passes = CHAPTER_TIMES[0] + np.concatenate([[0.0], np.cumsum(lengths)]) / total * T  # when each key is passed
+    # the key positions, at the pass times
+    at = np.asarray(kf.spline(times, pos, jnp.asarray(passes), constant_speed="track"))
+    np.testing.assert_allclose(at, CHAPTER_POS, atol=1e-9)
+    # one speed everywhere, at the pass times too (central differences, and jacfwd)
+    h = 1e-5
+    ts = np.concatenate([np.linspace(0.01, 2.99, N), passes[1:-1]])
+    ahead = np.asarray(kf.spline(times, pos, jnp.asarray(ts + h), constant_speed="track"))
+    behind = np.asarray(kf.spline(times, pos, jnp.asarray(ts - h), constant_speed="track"))
+    np.testing.assert_allclose(np.linalg.norm(ahead - behind, axis=-1) / (2 * h), total / T, rtol=1e-5)
+    v = jax.vmap(jax.jacfwd(lambda s: kf.spline(times, pos, s, constant_speed="track")))(jnp.asarray(passes))
+    np.testing.assert_allclose(np.linalg.norm(v, axis=-1), total / T, rtol=1e-7)
+    # negative control: per-segment constant speed changes speed at the keys
+    per = jax.vmap(jax.jacfwd(lambda s: kf.spline(times, pos, s, constant_speed=True)))(times[:-1])
+    assert np.ptp(np.linalg.norm(per, axis=-1)) > 0.5
+    # the whole key matrix is reached where its position is passed
+    M = compose_affine(jnp.array([[1.0, 1, 1], [2, 0.5, 1], [1, 1, 1.5], [0.5, 0.5, 0.5]]), None,
+                       quat.from_axis_angle(jnp.array([[0, 0, 1.0], [0, 0, 1], [1, 1, 0], [0, 1, 0]]), jnp.array([0.0, 2.9, 2.1, -1.0])), pos)
+    out = kf.interpolate(times, M, jnp.asarray(passes), constant_speed="track")
+    np.testing.assert_allclose(out, M, atol=1e-9)
+    with pytest.raises(ValueError, match="constant_speed"):
+        kf.spline(times, pos, 0.5, constant_speed="world")
+
+
+# ------------------------------------------------------------------ perspective keys (through GG III.2)
+
+
+def _projective(M, omega, d_star):
+    P = np.eye(4)
+    P[3, :3], P[3, 3] = omega, d_star
+    return P @ np.asarray(M)
+
+
+def test_perspective_keys(x64):
+    from gems.transform.projective_decomposition import affine_then_projective
+
+    times, A, _, _ = _keys()
+    omega = np.array([[0.0, 0, 0], [0.1, -0.05, 0.2], [0.0, 0.3, -0.1], [-0.2, 0.1, 0.05]])
+    d_star = np.array([1.0, 1.5, 0.8, 2.0])
+    M = jnp.asarray(np.stack([_projective(A[k], omega[k], d_star[k]) for k in range(4)]))
+    t = jnp.concatenate([times, jnp.linspace(0.05, 2.95, N - 4)])
+    out = kf.interpolate(times, M, t, perspective=True)
+    np.testing.assert_allclose(out[:4], M, atol=1e-12)  # the key matrices at the key times
+    # between keys: the affine factor is the affine interpolation, (Ω, d*) the linear blend
+    f = affine_then_projective(out[4:])
+    np.testing.assert_allclose(f.affine, kf.interpolate(times, A, t[4:]), atol=1e-12)
+    T = np.asarray(times)
+    blend = np.stack([np.interp(np.asarray(t[4:]), T, c) for c in np.concatenate([omega, d_star[:, None]], 1).T], -1)
+    np.testing.assert_allclose(np.concatenate([f.omega, f.d_star[:, None]], -1), blend, atol=1e-12)
+    # affine keys: the same as without the option
+    np.testing.assert_allclose(kf.interpolate(times, A, t, perspective=True), kf.interpolate(times, A, t), atol=1e-13)
+    with pytest.raises(ValueError, match="perspective=True"):
+        kf.interpolate(times, M, t)
+    flipped = M.at[2].multiply(-1.0)  # d* < 0 at one key only (and det L flips too)
+    with pytest.raises(ValueError, match="opposite sign"):
+        kf.interpolate(times, flipped, t, perspective=True)
+
+
+# ------------------------------------------------------------------ the gem's axis problem, in general; unmatrix.c
+
+
+def test_relative_euler_blend_leaves_a_general_axis(x64):
+    # GG III.5, p. 122 says the relative recipe solves the axis problem. It does for a turn about a
+    # coordinate axis of the first key (test above); about a general axis the Euler-angle blend of D
+    # leaves it, by an amount that grows at least like the angle squared, while slerp stays on it.
+    rng = np.random.default_rng(1)
+    axes = rng.normal(size=(20, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    u = np.linspace(0, 1, N)
+    worst = {}
+    for deg in (10, 90):
+        w = 0.0
+        for axis in axes:
+            e = np.asarray(kf.euler_from_matrix(Rotation.from_rotvec(axis * deg * DEG).as_matrix()))
+            path = Rotation.from_matrix(np.asarray(kf.matrix_from_euler(u[:, None] * e)))
+            w = max(w, ((path * Rotation.from_rotvec(u[:, None] * axis * deg * DEG).inv()).magnitude()).max())
+        worst[deg] = w / DEG
+    assert 0.02 < worst[10] < 0.2
+    assert worst[90] > 10
+    assert worst[90] / worst[10] > 81  # faster than (90/10)²
+    # slerp of the relative rotation stays on the axis at any angle
+    q = quat.from_axis_angle(jnp.asarray(axes[0]), jnp.asarray(90 * DEG))
+    path = np.asarray(quat.to_matrix(quat.slerp(quat.identity((), jnp.float64), q, jnp.asarray(u))))
+    ideal = Rotation.from_rotvec(u[:, None] * axes[0] * 90 * DEG).as_matrix()
+    np.testing.assert_allclose(path, ideal, atol=1e-12)
+
+
+def test_unmatrix_gimbal_branch_uses_the_wrong_entry():
+    # unmatrix.c (Graphics Gems II), at cos(ry) == 0: rx = atan2(-row[2].x, row[1].y); row[i] is row i
+    # of the row-vector matrix, i.e. column i of our R. With rz = 0, R = Ry(±90°) Rx(rx) has -sin rx at
+    # R[1, 2] (row[2].y) and cos rx at R[1, 1] (row[1].y): the entry should be row[2].y.
+    for ry in (np.pi / 2, -np.pi / 2):
+        R = Rotation.from_euler("xyz", [0.8, ry, 0.3]).as_matrix()
+        row = R.T
+        wrong = np.arctan2(-row[2][0], row[1][1])
+        right = np.arctan2(-row[2][1], row[1][1])
+        rebuilt = lambda rx: Rotation.from_euler("xyz", [rx, ry, 0.0]).as_matrix()  # noqa: E731
+        assert np.abs(rebuilt(wrong) - R).max() > 0.2
+        np.testing.assert_allclose(rebuilt(right), R, atol=1e-12)
+    # and the branch is unreachable in double precision: cos(asin(1)) is not 0
+    assert np.cos(np.arcsin(1.0)) != 0.0
