@@ -6,9 +6,15 @@ jitted, float32, from one key. ``peer``: scipy's ``Rotation.random`` (four Gauss
 float64) followed by ``as_matrix()`` / ``as_quat(scalar_first=True)``. ``floor``: writing the
 output (36 MB of matrices at full size) and nothing else.
 
-Where the time goes in ours: one Threefry-2x32 evaluation per rotation (64 random bits, cut into
-the three cube coordinates), two sine–cosine pairs by the turn-based polynomial, two square roots,
-and the output's memory traffic, which is most of it.
+Where the time goes in ours (measured with the jitted HLO and by timing the pieces): one Threefry-2x32
+evaluation per rotation (64 random bits, cut into the three cube coordinates), two sine-cosine pairs by the
+turn-based polynomial, two square roots, and the output's memory traffic. XLA:CPU writes the interleaved
+``(n, 3, 3)`` output in one loop over its entries, evaluating for each entry the part of the formula that
+entry needs; a hash fused into that loop would run nine times per matrix in scalar code, so the module
+computes the words in a two-chunk loop first (a fusion boundary XLA keeps: the hash runs once per rotation,
+vectorised, and its 8 bytes per point go through memory). Before that change the sampler ran 1.3-1.5x
+slower (CPU time, same process, same stream). What remains above the floor is the per-entry loop of the
+output fusion; on a GPU the same code is one kernel.
 """
 
 from __future__ import annotations

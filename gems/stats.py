@@ -250,9 +250,66 @@ class BatteryResult:
         return self.table()
 
 
+def _ks_columns(data, cdf) -> list[tuple[float, float]]:
+    """One-sample two-sided KS tests of each column of ``data`` (N, k) against ``cdf``: [(D, p), …].
+
+    The same statistic and p-value as ``scipy.stats.kstest`` (which always uses the exact law of
+    ``D``, ``kstwo``), computed for all columns at once: ``kstest``'s per-call overhead dominated
+    the battery at small ``N``, where the second-level calibration test runs it hundreds of times.
+    """
+    x = np.sort(np.asarray(data, dtype=np.float64).reshape(len(data), -1), axis=0)
+    n = x.shape[0]
+    f = cdf(x)
+    i = np.arange(1, n + 1, dtype=np.float64)[:, None]
+    d = np.maximum((i / n - f).max(axis=0), (f - (i - 1) / n).max(axis=0))
+    p = np.clip(_st.kstwo.sf(d, n), 0.0, 1.0)
+    return [(float(a), float(b)) for a, b in zip(d, p)]
+
+
 def _ks(data, cdf) -> tuple[float, float]:
-    r = _st.kstest(data, cdf)
-    return float(r.statistic), float(r.pvalue)
+    return _ks_columns(np.asarray(data)[:, None], cdf)[0]
+
+
+def _prob_outside_square(n: int, h: int) -> float:
+    """P(D_{n,n} ≥ h/n) for two samples of size n: the exact law scipy's ``ks_2samp`` uses (Hodges 1957)."""
+    p = 0.0
+    k = n // h
+    while k >= 0:
+        p1 = 1.0
+        for j in range(h):
+            p1 = (n - k * h - j) * p1 / (n + k * h + j + 1)
+        p = p1 * (1.0 - p)
+        k -= 1
+    return 2.0 * p
+
+
+def _ks2_columns(a, b) -> list[tuple[float, float]]:
+    """Two-sample two-sided KS tests of the columns of ``a`` (n1, k) against those of ``b`` (n2, k).
+
+    The statistic and p-value of ``scipy.stats.ks_2samp`` (method ``"auto"``): the exact law for
+    equal sizes up to 10 000, Smirnov's asymptotic law above; unequal small sizes go to scipy.
+    """
+    a = np.sort(np.asarray(a, dtype=np.float64).reshape(len(a), -1), axis=0)
+    b = np.sort(np.asarray(b, dtype=np.float64).reshape(len(b), -1), axis=0)
+    n1, n2 = a.shape[0], b.shape[0]
+    out = []
+    for j in range(a.shape[1]):
+        if n1 != n2 and max(n1, n2) <= 10000:
+            r = _st.ks_2samp(a[:, j], b[:, j])
+            out.append((float(r.statistic), float(r.pvalue)))
+            continue
+        both = np.concatenate([a[:, j], b[:, j]])
+        diff = np.searchsorted(a[:, j], both, side="right") / n1 - np.searchsorted(b[:, j], both, side="right") / n2
+        d = float(max(diff.max(), np.clip(-diff.min(), 0.0, 1.0)))
+        if max(n1, n2) <= 10000:  # equal sizes: exact
+            h = int(np.round(d * n1))
+            d = h / n1
+            p = 1.0 if h == 0 else _prob_outside_square(n1, h)
+        else:
+            m, n = sorted([float(n1), float(n2)], reverse=True)
+            p = float(_st.kstwo.sf(d, np.round(m * n / (m + n))))
+        out.append((d, float(np.clip(p, 0.0, 1.0))))
+    return out
 
 
 def _bonferroni(pairs) -> tuple[float, float]:
@@ -307,7 +364,7 @@ def component_test(rotations, alpha: float = ALPHA) -> StatResult:
     leaves all four marginals intact, is invisible.
     """
     s = _sample(rotations)
-    d, p = _bonferroni(_ks(np.abs(s.q[:, i]), abs_component_cdf) for i in range(4))
+    d, p = _bonferroni(_ks_columns(np.abs(s.q), abs_component_cdf))
     return StatResult("components", d, p, alpha, s.n, "4 KS vs (2/π)(x√(1−x²) + arcsin x), Bonferroni")
 
 
@@ -321,7 +378,7 @@ def axis_test(rotations, alpha: float = ALPHA) -> StatResult:
     and angle, and to axis biases that keep the three marginals.
     """
     s = _sample(rotations)
-    d, p = _bonferroni(_ks(s.axis[:, i], _uniform_pm1_cdf) for i in range(3))
+    d, p = _bonferroni(_ks_columns(s.axis, _uniform_pm1_cdf))
     return StatResult("axis", d, p, alpha, s.n, "3 KS vs U(−1, 1), Bonferroni")
 
 
@@ -335,7 +392,7 @@ def entry_test(rotations, alpha: float = ALPHA) -> StatResult:
     """
     s = _sample(rotations)
     m = s.m.reshape(s.n, 9)
-    d, p = _bonferroni(_ks(m[:, i], _uniform_pm1_cdf) for i in range(9))
+    d, p = _bonferroni(_ks_columns(m, _uniform_pm1_cdf))
     return StatResult("entries", d, p, alpha, s.n, "9 KS vs U(−1, 1), Bonferroni")
 
 
@@ -426,12 +483,12 @@ def invariance_test(rotations, r0=None, alpha: float = ALPHA) -> StatResult:
     def ang(m):
         return np.arccos(np.clip((np.trace(m, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0))
 
-    tests = [
-        _st.ks_2samp(ang(xa), ang(left)),
-        _st.ks_2samp(xa[:, 2, 2], left[:, 2, 2]),
-        _st.ks_2samp(xa[:, 2, 2], right[:, 2, 2]),
-    ]
-    d, p = _bonferroni((float(t.statistic), float(t.pvalue)) for t in tests)
+    d, p = _bonferroni(
+        _ks2_columns(
+            np.stack([ang(xa), xa[:, 2, 2], xa[:, 2, 2]], axis=1),
+            np.stack([ang(left), left[:, 2, 2], right[:, 2, 2]], axis=1),
+        )
+    )
     return StatResult("invariance", d, p, alpha, s.n, "3 two-sample KS (X vs R₀X, XR₀), Bonferroni")
 
 
@@ -458,8 +515,7 @@ def two_sample_test(rotations, reference=None, seed: int = 0, alpha: float = ALP
     else:
         ref = _sample(reference)
     a, b = s.m.reshape(s.n, 9), ref.m.reshape(ref.n, 9)
-    tests = [_st.ks_2samp(s.angle, ref.angle)] + [_st.ks_2samp(a[:, i], b[:, i]) for i in range(9)]
-    d, p = _bonferroni((float(t.statistic), float(t.pvalue)) for t in tests)
+    d, p = _bonferroni(_ks2_columns(np.column_stack([s.angle, a]), np.column_stack([ref.angle, b])))
     return StatResult("two-sample", d, p, alpha, s.n, "10 two-sample KS vs special_ortho_group, Bonferroni")
 
 

@@ -110,6 +110,74 @@ def test_negative_control_calibration_check_rejects_a_miscalibrated_test():
     assert st.kstest(p, "uniform").pvalue < ALPHA
 
 
+def test_vectorised_ks_tests_match_scipy():
+    # the battery computes its KS tests column by column in NumPy; statistics and p-values must be scipy's
+    rng = np.random.default_rng(0)
+    for n in (7, 500, 12_000):
+        x = rng.uniform(-1, 1, (n, 3)) ** np.array([1.0, 1.0, 3.0])  # two null columns, one far from it
+        for (d, p), col in zip(stats._ks_columns(x, stats._uniform_pm1_cdf), x.T):
+            r = st.kstest(col, stats._uniform_pm1_cdf)
+            assert abs(d - r.statistic) < 1e-14 and abs(p - r.pvalue) <= 1e-10 * r.pvalue + 1e-300
+        for m in (n, n // 2 + 1):  # equal sizes (exact law, ported) and unequal ones
+            y = rng.uniform(-1, 1, (m, 3))
+            for (d, p), a, b in zip(stats._ks2_columns(x, y), x.T, y.T):
+                r = st.ks_2samp(a, b)
+                assert abs(d - r.statistic) < 1e-14 and abs(p - r.pvalue) <= 1e-9 * r.pvalue + 1e-300, (n, m)
+
+
+# ---------------------------------------------------------------------------------------------
+# second level: over many independent keys, the p-values of every test of the battery are calibrated
+
+SINGLE = ("angle", "weyl", "bingham", "moments")  # one statistic with its own null law: p ~ U(0, 1)
+COMBINED = ("components", "axis", "entries", "invariance", "two-sample")  # Bonferroni: P(p <= t) <= t
+REPS, N2 = 100, 500
+
+
+def battery_pvalues(sampler, seed, reps=REPS, n=N2, tests=None):
+    """p-values of the battery on `reps` samples of size n, each from its own key (split from `seed`)."""
+    out = {}
+    for r, key in enumerate(jax.random.split(jax.random.key(seed), reps)):
+        res = stats.haar_battery(sampler(key, (n,)), tests=tests, seed=10_000 * seed + r)
+        for t in res.results:
+            out.setdefault(t.name, []).append((t.statistic, t.pvalue))
+    return {k: np.array(v) for k, v in out.items()}
+
+
+def calibration_pvalue(name, p):
+    """Second-level p-value: KS of the p-values against U(0, 1), one-sided (too many small ones) for
+    the Bonferroni-combined tests, whose p-values are conservative by construction."""
+    return st.kstest(p, "uniform", alternative="two-sided" if name in SINGLE else "greater").pvalue
+
+
+@pytest.mark.parametrize("name", ["subgroup", "gaussian", "arvo"])
+def test_second_level_every_test_is_calibrated_for_every_correct_sampler(name):
+    # III.6's table shows single p-values of 0.003-0.04 for correct samplers: that is what uniform
+    # p-values do. The evidence is this: over 100 independent keys (the custom Threefry stream of
+    # arvo_random and subgroup_random, and jax.random.normal's), each test's p-values are uniform.
+    sampler = {"subgroup": rr.subgroup_random, "gaussian": rr.gaussian_quaternion, "arvo": rr.arvo_random}[name]
+    pv = battery_pvalues(sampler, seed=50 + ["subgroup", "gaussian", "arvo"].index(name))
+    assert set(pv) == set(stats._TESTS)
+    for test, sp in pv.items():
+        assert calibration_pvalue(test, sp[:, 1]) > ALPHA, (name, test, np.sort(sp[:, 1])[:5])
+
+
+def test_negative_controls_of_the_second_level_check():
+    # 1. each test's check rejects the p-values of a wrong sampler that the test sees
+    cube = battery_pvalues(rr.wrong_normalized_cube, seed=60, reps=30)
+    for test in stats._TESTS:
+        if test != "bingham":  # blind to the cube (E[qq^T] = I/4 exactly)
+            assert calibration_pvalue(test, cube[test][:, 1]) < ALPHA, test
+    aa = battery_pvalues(rr.wrong_axis_angle, seed=61, reps=30, tests=["bingham"])
+    assert calibration_pvalue("bingham", aa["bingham"][:, 1]) < ALPHA
+    # 2. the one-sided check rejects a combination that forgot Bonferroni: the smallest of the nine
+    #    entry p-values, kstwo.sf(max D), from correct samples, is anti-conservative
+    good = battery_pvalues(rr.subgroup_random, seed=62, reps=60, tests=["entries", "axis"])
+    for test in ("entries", "axis"):
+        uncorrected = st.kstwo.sf(good[test][:, 0], N2)
+        assert calibration_pvalue(test, uncorrected) < ALPHA, test
+        assert calibration_pvalue(test, good[test][:, 1]) > ALPHA, test
+
+
 # ---------------------------------------------------------------------------------------------
 # negative controls: which test sees which mistake
 

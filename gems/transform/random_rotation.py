@@ -88,9 +88,36 @@ def _cube_point(x, name: str = "x") -> jax.Array:
     check_trailing_shape(x, (3,), name)
     if is_concrete(x) and x.size:
         a = np.asarray(x)
-        lo, hi = np.nanmin(a), np.nanmax(a)  # NaN passes, as in check_values
+        if np.isnan(a).any():
+            raise ValueError(f"{name} must lie in the unit cube [0, 1]^3, got NaN in {int(np.isnan(a).any(axis=-1).sum())} point(s)")
+        lo, hi = np.min(a), np.max(a)
         check_values(lambda v: (v >= 0) & (v <= 1), a, f"{name} must lie in the unit cube [0, 1]^3, got values in [{lo}, {hi}]")
     return x
+
+
+_ROTATION_TOL = 1e-3
+"""How far ``arvo_inverse`` lets ``MᵀM`` stray from ``I`` (max abs entry) before it refuses ``M``.
+
+Rounding in float32, even after products of many rotations, stays orders of magnitude below it; a scaled,
+sheared or reflected matrix is far above it."""
+
+
+def _check_rotation(m, name: str = "M") -> None:
+    """Eagerly refuse what is not a rotation matrix: NaN/inf, ``MᵀM ≠ I`` or ``det M < 0``."""
+    if not (is_concrete(m) and m.size):
+        return
+    a = np.asarray(m, dtype=np.float64).reshape(-1, 3, 3)
+    if not np.isfinite(a).all():
+        raise ValueError(f"{name} must be finite rotation matrices, got NaN or inf in {int((~np.isfinite(a)).any(axis=(1, 2)).sum())} matrix(es)")
+    err = np.abs(np.swapaxes(a, 1, 2) @ a - np.eye(3)).max(axis=(1, 2))
+    if err.max() > _ROTATION_TOL:
+        raise ValueError(
+            f"{name} must be a rotation matrix (M^T M = I, det M = +1): max |M^T M - I| is {err.max():.3g} "
+            f"(tolerance {_ROTATION_TOL:g}) for {int((err > _ROTATION_TOL).sum())} of {len(a)} matrix(es)"
+        )
+    det = np.linalg.det(a)
+    if (det < 0).any():
+        raise ValueError(f"{name} must be a rotation, not a reflection: determinant {det.min():.3g} < 0 in {int((det < 0).sum())} matrix(es)")
 
 
 _SIN_COEF = {  # Taylor coefficients of sin(r)/r and cos(r) in powers of r², enough for |r| <= π/4
@@ -195,9 +222,10 @@ def arvo_matrix(x) -> jax.Array:
     with ``x₂ ↦ ¼ − x₂``.
 
     Differentiable in the open cube; at ``x₃ = 0`` or ``1`` the derivative of ``√x₃`` is infinite.
-    Values outside ``[0, 1]`` raise ``ValueError`` when called eagerly. Under ``jit`` they are not
-    checked: ``x₁`` and ``x₂`` wrap around (the map is periodic in them) and ``x₃`` outside
-    ``[0, 1]`` gives NaN.
+    Values outside ``[0, 1]`` and NaN raise ``ValueError`` when called eagerly. Under ``jit`` they
+    are not checked: ``x₁`` and ``x₂`` wrap around (the map is periodic in them), ``x₃`` outside
+    ``[0, 1]`` or NaN gives a NaN matrix, and a NaN ``x₁`` or ``x₂`` gives NaN in the entries that
+    depend on it (a NaN ``x₁`` leaves the third column, ``M e_z``, finite).
 
     Examples
     --------
@@ -212,10 +240,17 @@ def arvo_inverse(m) -> jax.Array:
     ``x₃ = (1 − M₃₃)/2``, ``x₂ = atan2(M₂₃, M₁₃)/2π`` and, with ``R = (2vvᵀ − I) M``,
     ``x₁ = atan2(R₁₂, R₁₁)/2π`` (1-based indices), the angles taken modulo 1 into ``[0, 1)``.
     Every rotation has exactly one preimage in ``[0, 1)² × (0, 1)``; at ``x₃ = 0`` (``M₃₃ = 1``)
-    any ``x₂`` works and 0 is returned. ``M`` is assumed to be a rotation; it is not checked.
+    any ``x₂`` works and 0 is returned.
+
+    Raises ``ValueError`` when called eagerly on something that is not a rotation: NaN or inf,
+    ``max |MᵀM − I| > 1e-3`` (a scaled or sheared matrix) or ``det M < 0`` (a reflection). Under
+    ``jit`` nothing is checked: the formulas above are applied as if ``M`` were a rotation, which
+    for a non-rotation gives a meaningless point of the cube (``2I`` gives ``(½, 0, 0)``), and NaN
+    gives NaN.
     """
     m = as_float(m, "M")
     check_trailing_shape(m, (3, 3), "M")
+    _check_rotation(m)
     return _arvo_inverse(m)
 
 
@@ -272,8 +307,9 @@ def subgroup_quaternion(x) -> jax.Array:
     pairs ``(w, z)`` and ``(x, y)`` are two uniform plane rotations with radii ``r₂`` and ``r₁``;
     ``r₂² = X₀`` uniform is what makes the point uniform on S³ (the map's Jacobian has the constant
     volume factor ``2π²``, the area of S³). ``q`` and ``−q`` are the same rotation, so every
-    rotation is hit twice. Differentiable in the open cube. Values outside ``[0, 1]`` raise
-    ``ValueError`` eagerly; under ``jit`` the angles wrap and ``X₀`` outside ``[0, 1]`` gives NaN.
+    rotation is hit twice. Differentiable in the open cube. Values outside ``[0, 1]`` and NaN raise
+    ``ValueError`` eagerly; under ``jit`` the angles wrap, ``X₀`` outside ``[0, 1]`` gives NaN, and
+    a NaN coordinate gives NaN in the components that depend on it.
 
     Examples
     --------
@@ -288,10 +324,18 @@ def subgroup_inverse(q) -> jax.Array:
     ``X₀ = (w² + z²)/|q|²``, ``X₁ = atan2(x, y)/2π`` and ``X₂ = atan2(z, w)/2π``, the angles modulo 1
     in ``[0, 1)``. The map is one-to-one from ``[0, 1)² × (0, 1)`` onto S³ minus two circles; where
     a radius vanishes its angle is arbitrary and 0 is returned. ``−q`` (the same rotation) has the
-    preimage ``X + (0, ½, ½)`` mod 1.
+    preimage ``X + (0, ½, ½)`` mod 1. ``q`` need not have unit length (it is normalised), but it
+    must be finite and nonzero: eagerly, anything else raises ``ValueError``; under ``jit`` the
+    zero quaternion or NaN gives NaN.
     """
     q = as_float(q, "q")
     check_trailing_shape(q, (4,), "q")
+    if is_concrete(q) and q.size:
+        a = np.asarray(q, dtype=np.float64).reshape(-1, 4)
+        if not np.isfinite(a).all():
+            raise ValueError("q must be finite quaternions, got NaN or inf")
+        if (np.abs(a).max(axis=1) == 0).any():
+            raise ValueError("q must be nonzero quaternions, got the zero quaternion (it is no rotation)")
     return _subgroup_inverse(q)
 
 
@@ -338,26 +382,44 @@ _ROTATIONS = ((13, 15, 26, 6), (17, 29, 16, 24))
 def _threefry2x32(k0, k1, x0, x1):
     """The Threefry-2x32 hash with 20 rounds (Salmon et al. 2011); uint32 arrays in and out.
 
-    The same function as ``jax.extend.random.threefry_2x32``, the hash behind JAX's default PRNG.
-    Like JAX's own CPU lowering it runs as a loop of five four-round blocks, which keeps XLA from
-    fusing the hash into the concatenation that assembles the output (a fused hash would be
-    re-evaluated, unvectorised, once per output component).
+    The same function as ``jax.extend.random.threefry_2x32``, the hash behind JAX's default PRNG,
+    written out round by round (no loop), so that XLA compiles it into one vectorised loop over
+    the counters that keeps the whole state in registers.
     """
     ks = (k0, k1, k0 ^ k1 ^ np.uint32(0x1BD11BDA))
-    rot = jnp.asarray(_ROTATIONS, dtype=jnp.uint32)
-
-    def block(i, state):
-        x0, x1, ka, kb, kc = state
-        r = rot[i % 2]
-        for j in range(4):
+    x0, x1 = x0 + ks[0], x1 + ks[1]
+    for i in range(5):  # five blocks of four rounds, a key injection after each
+        for r in _ROTATIONS[i % 2]:
             x0 = x0 + x1
-            x1 = (x1 << r[j]) | (x1 >> (np.uint32(32) - r[j]))
+            x1 = (x1 << np.uint32(r)) | (x1 >> np.uint32(32 - r))
             x1 = x1 ^ x0
-        # key injection: after block i add ks[(i+1) % 3] and ks[(i+2) % 3] + i + 1
-        return x0 + kb, x1 + kc + (i + 1).astype(jnp.uint32), kb, kc, ka
-
-    x0, x1, *_ = jax.lax.fori_loop(0, 5, block, (x0 + ks[0], x1 + ks[1], *ks))
+        x0 = x0 + ks[(i + 1) % 3]
+        x1 = x1 + ks[(i + 2) % 3] + np.uint32(i + 1)
     return x0, x1
+
+
+def _counter_words(k0, k1, n: int, chunks: int = 2):
+    """``_threefry2x32(k0, k1, 0, i)`` for ``i = 0 … n−1``, as two uint32 arrays of length ``n``.
+
+    Evaluated in a loop over ``chunks`` slices of the counters, for a reason of compilation, not of
+    mathematics. Every consumer of the words here builds a small array per point (a 3 × 3 matrix,
+    a quaternion, a cube point) with ``jnp.stack``; XLA fuses the producer of such a stack into the
+    loop that writes its output, once per *output element*, so a hash fused there would be
+    evaluated nine times per matrix, in scalar code. A ``while`` loop (trip count ≥ 2, which XLA
+    does not unroll) is a fusion boundary XLA keeps: the words are computed once, vectorised, and
+    written to memory (8 bytes a point), and the consumer reads them.
+    """
+    m = -(-n // chunks)
+
+    def body(c, words):
+        start = c * m
+        i = jax.lax.iota(jnp.uint32, m) + start.astype(jnp.uint32)
+        hi, lo = _threefry2x32(k0, k1, jnp.zeros_like(i), i)
+        return tuple(jax.lax.dynamic_update_slice(w, v, (start,)) for w, v in zip(words, (hi, lo)))
+
+    init = (jnp.zeros((chunks * m,), jnp.uint32), jnp.zeros((chunks * m,), jnp.uint32))
+    hi, lo = jax.lax.fori_loop(0, chunks, body, init)
+    return hi[:n], lo[:n]
 
 
 def _threefry_words(key):
@@ -375,26 +437,33 @@ def _threefry_words(key):
     return data[0], data[1]
 
 
-@partial(jax.jit, static_argnums=(1, 2))
-def _uniform_cube(key, shape, dtype):
+def _cube_coords(key, shape, dtype):
+    """The three coordinates of :func:`uniform_cube`, as a tuple of arrays of shape ``shape``."""
     if dtype.itemsize > 4:
-        return jax.random.uniform(key, shape + (3,), dtype=dtype)
+        x = jax.random.uniform(key, shape + (3,), dtype=dtype)
+        return x[..., 0], x[..., 1], x[..., 2]
     n = math.prod(shape)
     words = _threefry_words(key)
     if words is None or n >= 2**32:  # another generator (rbg, ...): its own bits, two words a point
         b = jax.random.bits(key, shape + (2,), dtype=jnp.uint32)
         hi, lo = b[..., 0], b[..., 1]
+    elif n == 0:
+        hi = lo = jnp.zeros(shape, jnp.uint32)
     else:
         # One Threefry evaluation per point, on the counter (0, i), under a key derived from the
         # caller's by one more hash (so these words differ from jax.random.bits(key, ...)).
         k0, k1 = _threefry2x32(*words, np.uint32(0x72616E64), np.uint32(0x726F7433))
-        i = jax.lax.iota(jnp.uint32, n).reshape(shape)
-        hi, lo = _threefry2x32(k0, k1, jnp.zeros_like(i), i)
+        hi, lo = _counter_words(k0, k1, n)
+        hi, lo = hi.reshape(shape), lo.reshape(shape)
     u1 = hi >> 11
     u2 = ((hi & 0x7FF) << 10) | (lo >> 22)
     u3 = lo & 0x3FFFFF
-    f = [u1.astype(dtype) * (2.0**-21), u2.astype(dtype) * (2.0**-21), u3.astype(dtype) * (2.0**-22)]
-    return jnp.stack(f, axis=-1)
+    return u1.astype(dtype) * (2.0**-21), u2.astype(dtype) * (2.0**-21), u3.astype(dtype) * (2.0**-22)
+
+
+@partial(jax.jit, static_argnums=(1, 2))
+def _uniform_cube(key, shape, dtype):
+    return jnp.stack(_cube_coords(key, shape, dtype), axis=-1)
 
 
 def jittered_cube(key, n_per_axis, shape=(), dtype=None) -> jax.Array:
@@ -471,8 +540,7 @@ def arvo_random(key, shape=(), dtype=None) -> jax.Array:
 
 @partial(jax.jit, static_argnums=(1, 2))
 def _arvo_random(key, shape, dtype):
-    x = _uniform_cube(key, shape, dtype)
-    return _arvo(x[..., 0], x[..., 1], x[..., 2])
+    return _arvo(*_cube_coords(key, shape, dtype))
 
 
 def subgroup_random(key, shape=(), dtype=None) -> jax.Array:
@@ -486,8 +554,7 @@ def subgroup_random(key, shape=(), dtype=None) -> jax.Array:
 
 @partial(jax.jit, static_argnums=(1, 2))
 def _subgroup_random(key, shape, dtype):
-    x = _uniform_cube(key, shape, dtype)
-    return _subgroup(x[..., 0], x[..., 1], x[..., 2])
+    return _subgroup(*_cube_coords(key, shape, dtype))
 
 
 def gaussian_quaternion(key, shape=(), dtype=None) -> jax.Array:
@@ -538,10 +605,10 @@ def wobble(key, shape=(), d=0.1, centred: bool = True) -> jax.Array:
 
 @partial(jax.jit, static_argnums=(1, 2, 4))
 def _wobble(key, shape, dtype, d, centred):
-    x = _uniform_cube(key, shape, dtype)
+    u1, u2, u3 = _cube_coords(key, shape, dtype)
     d = jnp.asarray(d, dtype)
-    x1 = (0.5 + d * (x[..., 0] - 0.5)) if centred else d * x[..., 0]
-    return _arvo(x1, x[..., 1], d * x[..., 2])
+    x1 = (0.5 + d * (u1 - 0.5)) if centred else d * u1
+    return _arvo(x1, u2, d * u3)
 
 
 # --------------------------------------------------------------------------------------------
@@ -602,8 +669,8 @@ def wrong_euler_angles(key, shape=(), dtype=None) -> jax.Array:
 @partial(jax.jit, static_argnums=(1, 2))
 def _wrong_euler_angles(key, shape, dtype):
     u = jax.random.uniform(key, shape + (3,), dtype=dtype)
-    ez = jnp.array([0.0, 0.0, 1.0], dtype)
-    ey = jnp.array([0.0, 1.0, 0.0], dtype)
+    ez = jnp.broadcast_to(jnp.array([0.0, 0.0, 1.0], dtype), shape + (3,))
+    ey = jnp.broadcast_to(jnp.array([0.0, 1.0, 0.0], dtype), shape + (3,))
     qa = quat.from_axis_angle(ez, _TWO_PI * u[..., 0])
     qb = quat.from_axis_angle(ey, math.pi * u[..., 1])
     qg = quat.from_axis_angle(ez, _TWO_PI * u[..., 2])
@@ -624,8 +691,7 @@ def wrong_subgroup_no_sqrt(key, shape=(), dtype=None) -> jax.Array:
 
 @partial(jax.jit, static_argnums=(1, 2))
 def _wrong_subgroup_no_sqrt(key, shape, dtype):
-    x = _uniform_cube(key, shape, dtype)
-    return quat.normalize(_subgroup(x[..., 0], x[..., 1], x[..., 2], root=False))
+    return quat.normalize(_subgroup(*_cube_coords(key, shape, dtype), root=False))
 
 
 WRONG_SAMPLERS = {

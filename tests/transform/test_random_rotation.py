@@ -447,3 +447,148 @@ def test_bad_values_under_jit_are_documented():
     # ... and x3 outside [0, 1] gives NaN
     assert np.isnan(np.asarray(f(jnp.array([0.2, 0.3, -0.1])))).any()
     assert np.isnan(np.asarray(jax.jit(rr.subgroup_quaternion)(jnp.array([1.2, 0.3, 0.1])))).any()
+
+
+def test_nan_and_non_rotations_are_refused_eagerly():
+    # issue 8: a NaN used to pass the cube check (and gave a matrix that was NaN except M33), and
+    # arvo_inverse(2 I) returned [0.5, 0, 0]. Eagerly, both must raise a clear ValueError.
+    for bad in ([0.1, 0.2, np.nan], [np.nan, 0.2, 0.3]):
+        with pytest.raises(ValueError, match="NaN"):
+            rr.arvo_matrix(jnp.array(bad))
+        with pytest.raises(ValueError, match="NaN"):
+            rr.subgroup_quaternion(jnp.array(bad))
+    m = np.asarray(rr.arvo_matrix(jnp.array([0.1, 0.2, 0.3])))
+    for bad, what in [(2 * np.eye(3), "rotation"), (np.diag([1.0, 1.0, -1.0]), "determinant"), (m + 0.01, "rotation"), (m * np.nan, "finite")]:
+        with pytest.raises(ValueError, match=what):
+            rr.arvo_inverse(jnp.asarray(bad, jnp.float32))
+    # a batch is refused when one of its matrices is bad, and the message names the worst error
+    batch = np.stack([m, m, 2 * np.eye(3)])
+    with pytest.raises(ValueError, match=r"M\^T M - I"):
+        rr.arvo_inverse(jnp.asarray(batch))
+    # rounding-level deviations (float32 products of rotations) are accepted
+    noisy = m + 1e-6 * np.asarray(jax.random.normal(jax.random.key(40), (3, 3)))
+    assert np.isfinite(np.asarray(rr.arvo_inverse(jnp.asarray(noisy, jnp.float32)))).all()
+    for bad in (np.zeros(4), [np.nan, 0, 0, 1.0]):
+        with pytest.raises(ValueError, match="nonzero|finite"):
+            rr.subgroup_inverse(jnp.asarray(bad, jnp.float32))
+
+
+def test_bad_values_under_jit_give_what_the_docstrings_say():
+    # Under jit nothing can be checked; the docstrings say what comes out.
+    m = jax.jit(rr.arvo_matrix)(jnp.array([np.nan, 0.2, 0.3]))
+    m = np.asarray(m)
+    assert np.isnan(m[:, :2]).all() and np.isfinite(m[:, 2]).all()  # a NaN x1 spoils the columns it turns
+    assert np.isnan(np.asarray(jax.jit(rr.arvo_matrix)(jnp.array([0.1, 0.2, np.nan])))).all()
+    # arvo_inverse of a non-rotation is the preimage computed as if it were one: a point of the cube, meaningless
+    x = np.asarray(jax.jit(rr.arvo_inverse)(2 * jnp.eye(3)))
+    assert x.shape == (3,) and (0 <= x).all() and (x <= 1).all()
+    assert np.isnan(np.asarray(jax.jit(rr.subgroup_inverse)(jnp.zeros(4)))).all()
+
+
+def test_arvo_map_is_the_subgroup_map_of_a_quaternion(x64):
+    # GG III.4 and III.6 unified: M(x) is the rotation of the unit quaternion
+    # q = (-s sqrt(1 - x3), sqrt(x3) cos(2 pi x2 - psi), sqrt(x3) sin(2 pi x2 - psi), c sqrt(1 - x3)),
+    # psi = -pi x1, (c, s) = (cos psi, sin psi): Shoemake's subgroup map at
+    # X = (1 - x3, 1/4 - x2 - x1/2, 1/4 - x1/2) mod 1, an affine, volume-preserving change of variables.
+    x = grid(12)
+    x1, x2, x3 = x.T
+    psi = -np.pi * x1
+    c, s = np.cos(psi), np.sin(psi)
+    q = np.stack([-s * np.sqrt(1 - x3), np.sqrt(x3) * np.cos(2 * np.pi * x2 - psi), np.sqrt(x3) * np.sin(2 * np.pi * x2 - psi), c * np.sqrt(1 - x3)], -1)
+    m = np.asarray(rr.arvo_matrix(jnp.asarray(x)))
+    assert np.abs(np.asarray(to_matrix(jnp.asarray(q))) - m).max() < 1e-14
+    X = np.stack([1 - x3, np.mod(0.25 - x2 - x1 / 2, 1), np.mod(0.25 - x1 / 2, 1)], -1)
+    np.testing.assert_allclose(np.asarray(rr.subgroup_quaternion(jnp.asarray(X))), q, atol=1e-14)
+    # negative control: without the half angle (psi = -2 pi x1) the identity fails
+    q_bad = q.copy()
+    q_bad[:, 0], q_bad[:, 3] = np.sin(2 * np.pi * x1) * np.sqrt(1 - x3), np.cos(2 * np.pi * x1) * np.sqrt(1 - x3)
+    assert np.abs(np.asarray(to_matrix(jnp.asarray(q_bad))) - m).max() > 0.1
+
+
+# ---------------------------------------------------------------------------------------------
+# GG III.6's smaller claims (pp. 125-131)
+
+
+def test_planar_warm_up_means():
+    # p. 125: a uniform angle gives E|x| = 2/pi; x uniform on [-1, 1] with y = ±sqrt(1 - x^2) gives 1/2
+    from scipy import integrate
+
+    assert abs(integrate.quad(lambda t: 2 * np.cos(t), 0, np.pi / 2)[0] / np.pi - 2 / np.pi) < 1e-12
+    k1, k2 = jax.random.split(jax.random.key(41))
+    n = 200_000
+    x_good = np.abs(np.cos(2 * np.pi * np.asarray(jax.random.uniform(k1, (n,)), np.float64)))
+    x_bad = np.abs(np.asarray(jax.random.uniform(k2, (n,), minval=-1.0, maxval=1.0), np.float64))
+    sd_good, sd_bad = math.sqrt(0.5 - (2 / math.pi) ** 2), math.sqrt(1 / 12)
+    assert abs(x_good.mean() - 2 / math.pi) / (sd_good / math.sqrt(n)) < Z_CRIT
+    assert abs(x_bad.mean() - 0.5) / (sd_bad / math.sqrt(n)) < Z_CRIT
+    assert abs(x_bad.mean() - 2 / math.pi) / (sd_bad / math.sqrt(n)) > 100  # the two laws differ
+
+
+def test_printed_integrals_of_pp_126_to_131():
+    # The integrals of pp. 126-127 and 131 give the stated values only without their printed minus signs,
+    # and "sin pi/2 X2" must be sin((pi/2) X2), whose CDF is (2/pi) arcsin x.
+    from scipy import integrate
+
+    half = integrate.quad(lambda h: np.cos(h) * np.sin(h), 0, np.pi / 2)[0]
+    assert abs(half - 0.5) < 1e-12 and abs(integrate.quad(lambda h: -np.cos(h) * np.sin(h), 0, np.pi / 2)[0] + 0.5) < 1e-12
+    for x in (0.2, 0.5, 0.9):
+        assert abs(integrate.quad(np.cos, 0, np.arcsin(x))[0] - x) < 1e-12
+        sphere3 = integrate.quad(lambda h: 4 * np.pi * np.cos(h) ** 2, 0, np.arcsin(x))[0] / np.pi**2
+        assert abs(sphere3 - stats.abs_component_cdf(x)) < 1e-12
+    mean_w = integrate.quad(lambda h: 4 * np.pi * np.cos(h) ** 2 * np.sin(h), 0, np.pi / 2)[0] / np.pi**2
+    assert abs(mean_w - 4 / (3 * np.pi)) < 1e-12
+    u = np.asarray(jax.random.uniform(jax.random.key(42), (100_000,)), np.float64)
+    arcsin_cdf = lambda x: 2 / np.pi * np.arcsin(np.clip(x, 0, 1))
+    assert st.kstest(np.sin(np.pi / 2 * u), arcsin_cdf).pvalue > ALPHA
+    assert st.kstest(np.sin(np.pi / (2 * u.clip(1e-9))) % 1, arcsin_cdf).pvalue < ALPHA  # the other reading, (sin pi)/(2 X2), is not it
+
+
+def test_printed_quaternion_matrix_of_p127():
+    # p. 127 prints the rotation matrix of w + ix + jy + kz (the text's "w + iv + jx + kz" is a misprint):
+    # it is quat.to_matrix of (w, x, y, z), for column vectors, and urot.c's Qt_ToMatrix is its transpose.
+    q = np.asarray(rr.gaussian_quaternion(jax.random.key(43), (50,)), np.float64)
+    w, x, y, z = q.T
+    printed = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * x * y - 2 * w * z, 2 * x * z + 2 * w * y],
+            [2 * x * y + 2 * w * z, 1 - 2 * (x * x + z * z), 2 * y * z - 2 * w * x],
+            [2 * x * z - 2 * w * y, 2 * y * z + 2 * w * x, 1 - 2 * (x * x + y * y)],
+        ]
+    ).transpose(2, 0, 1)
+    np.testing.assert_allclose(np.asarray(to_matrix(jnp.asarray(q, jnp.float32))), printed, atol=1e-6)
+    assert np.abs(np.swapaxes(printed, 1, 2) - printed).max() > 0.1  # not symmetric: the transpose is another matrix
+
+
+def test_subgroup_derivation_of_p130():
+    # The coset representative (w, x, y, 0) sends the pole to height 2 w^2 - 1, and its product with the z turn
+    # (c, 0, 0, s) is (c w, c x + s y, -s x + c y, s w) (the gem's [cx + sy, -sx + cy, sw, cw], scalar last).
+    x0, a, b = np.asarray(jax.random.uniform(jax.random.key(44), (3, 1000)), np.float64)
+    w = np.sqrt(x0)
+    x, y = np.sqrt(1 - x0) * np.cos(2 * np.pi * a), np.sqrt(1 - x0) * np.sin(2 * np.pi * a)
+    place = np.stack([w, x, y, 0 * w], -1)
+    c, s = np.cos(np.pi * b), np.sin(np.pi * b)
+    with jax.enable_x64(True):
+        pole = np.asarray(quat.rotate(jnp.asarray(place), jnp.array([0.0, 0.0, 1.0])))
+        prod = np.asarray(quat.multiply(jnp.asarray(place), jnp.asarray(np.stack([c, 0 * c, 0 * c, s], -1))))
+    np.testing.assert_allclose(pole[:, 2], 2 * w**2 - 1, atol=1e-12)
+    np.testing.assert_allclose(prod, np.stack([c * w, c * x + s * y, -s * x + c * y, s * w], -1), atol=1e-12)
+    # negative control: the other order of the product is a different quaternion
+    with jax.enable_x64(True):
+        other = np.asarray(quat.multiply(jnp.asarray(np.stack([c, 0 * c, 0 * c, s], -1)), jnp.asarray(place)))
+    assert np.abs(other - prod).max() > 0.1
+
+
+def test_s3_cosets_of_p130():
+    # The triangle example: H = {(1,2,3), (3,2,1)} and the gem's three cosets are the left cosets gH.
+    def compose(p, r):
+        return tuple(p[j - 1] for j in r)
+
+    import itertools
+
+    s3 = list(itertools.permutations((1, 2, 3)))
+    h = [(1, 2, 3), (3, 2, 1)]
+    cosets = {frozenset(compose(g, k) for k in h) for g in s3}
+    book = {frozenset({(1, 2, 3), (3, 2, 1)}), frozenset({(2, 3, 1), (1, 3, 2)}), frozenset({(3, 1, 2), (2, 1, 3)})}
+    assert cosets == book
+    right = {frozenset(compose(k, g) for k in h) for g in s3}
+    assert right != book  # negative control: the right cosets Hg are other sets

@@ -1,18 +1,19 @@
 """Deliberately wrong solutions for the graded exercises of III.6; each must fail its tests cell."""
 
 MUTANTS = {
-    # The subgroup algorithm with the square roots forgotten (r1 = 1 - X0, r2 = X0), normalised so
-    # that the quaternions are still unit: E[q q^T] = I/4 holds exactly (Bingham's test is blind to
-    # it), but the rotation angles are far from (theta - sin theta)/pi.
-    "iii-6-sampler-solution": '''
-def my_uniform_quaternions(key, n):
-    """n uniform unit quaternions (w, x, y, z), shape (n, 4), from the jax.random key `key`."""
+    # The hat-box trick applied to the wrong variable: the angle drawn as theta = arccos(1 - 2u), the
+    # polar angle of a uniform point of the sphere (density sin(theta)/2), instead of inverting the
+    # Haar CDF (theta - sin theta)/pi. The axis is right, the quaternions are unit and deterministic,
+    # but the angle test rejects the angles: too many medium turns, too few near pi.
+    "iii-6-axis-angle-solution": '''
+def my_axis_angle(key, n):
+    """n Haar rotations as (axis, angle): a uniform unit axis (n, 3) and an angle (n,) with CDF (t - sin t)/pi."""
     ### BEGIN SOLUTION
-    x0, x1, x2 = jax.random.uniform(key, (3, n))
-    r1, r2 = 1.0 - x0, x0
-    t1, t2 = 2 * jnp.pi * x1, 2 * jnp.pi * x2
-    q = jnp.stack([jnp.cos(t2) * r2, jnp.sin(t1) * r1, jnp.cos(t1) * r1, jnp.sin(t2) * r2], axis=1)
-    return q / jnp.linalg.norm(q, axis=1, keepdims=True)
+    u = jax.random.uniform(key, (n, 3))
+    z, phi = 2.0 * u[:, 0] - 1.0, 2 * jnp.pi * u[:, 1]
+    rho = jnp.sqrt(jnp.maximum(1.0 - z * z, 0.0))
+    axis = jnp.stack([rho * jnp.cos(phi), rho * jnp.sin(phi), z], axis=1)
+    return axis, jnp.arccos(1.0 - 2.0 * u[:, 2])
     ### END SOLUTION
 ''',
 }
