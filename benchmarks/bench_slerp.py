@@ -10,9 +10,14 @@ one parameter ``t`` per pair, return the interpolated quaternions.
   (the gem's extension, which scipy has no option for; same cost).
 * peer: what ``scipy.spatial.transform.Slerp`` does between two keys, vectorised over all pairs
   (``Slerp`` itself holds one key sequence, so a per-pair ``Slerp`` object would be far slower):
-  ``r0 * Rotation.from_rotvec((r0.inv() * r1).as_rotvec() * t)``, from and back to quaternions
-  with ``scalar_first=True``, float64 (scipy's only choice).
+  ``r0 * Rotation.from_rotvec(t * (r0.inv() * r1).as_rotvec())`` on ``Rotation`` objects built
+  beforehand (the conversions from and to quaternions are not timed), float64 (scipy's only choice).
 * floor: read ``q0``, ``q1`` and ``t``, write an ``(n, 4)`` array.
+
+What bounds ours (see ``slerp``'s docstring, *Cost*): per pair one arctangent, one sine and cosine,
+three reciprocal square roots and six dot products; on a CPU the compiled program is a chain of fused
+loops, split by XLA at each expensive value with several users, so the memory traffic of those
+intermediates, well above the floor, sets the time for large batches.
 
 Agreement is checked (as rotations, since ``q`` and ``-q`` are the same) before timing.
 """
@@ -43,15 +48,16 @@ def run(size: str = "full"):
     ours_fn = jax.jit(slerp)
     spins = jnp.ones(n, jnp.int32)
 
-    def peer_fn():
-        r0 = Rotation.from_quat(q0_64, scalar_first=True)
-        r1 = Rotation.from_quat(q1_64, scalar_first=True)
-        return (r0 * Rotation.from_rotvec((r0.inv() * r1).as_rotvec() * t64[:, None])).as_quat(scalar_first=True)
+    r0 = Rotation.from_quat(q0_64, scalar_first=True)
+    r1 = Rotation.from_quat(q1_64, scalar_first=True)
+    t_col = t64[:, None]
+
+    def peer_fn():  # conversions done above, not timed
+        return r0 * Rotation.from_rotvec(t_col * (r0.inv() * r1).as_rotvec())
 
     def check(a, b):
         ma = np.asarray(jax.jit(to_matrix)(a))
-        mb = Rotation.from_quat(b, scalar_first=True).as_matrix()
-        np.testing.assert_allclose(ma, mb, atol=2e-5)
+        np.testing.assert_allclose(ma, b.as_matrix(), atol=2e-5)
 
     def check_spin(a, b):
         # one extra spin ends at the same rotations only at t = 1; in between it is checked as a

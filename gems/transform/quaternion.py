@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
+import numpy as np
+from jax import lax
 
 from gems._validate import as_float, check_integer, check_trailing_shape, check_values
 from gems.safe_math import safe_norm
@@ -53,6 +55,91 @@ def _q(q, name: str = "q") -> jax.Array:
     return q
 
 
+def _float_layout(dtype):
+    """``(unsigned int type, signed int type, mantissa bits, all-ones exponent field, bias)`` of a float dtype."""
+    fi = jnp.finfo(dtype)
+    nbits = 8 * jnp.dtype(dtype).itemsize
+    utype = {16: jnp.uint16, 32: jnp.uint32, 64: jnp.uint64}[nbits]
+    stype = {16: jnp.int16, 32: jnp.int32, 64: jnp.int64}[nbits]
+    emax = 2 ** (nbits - 1 - fi.nmant) - 1
+    return utype, stype, fi.nmant, emax, emax // 2
+
+
+def _pow2(e, dtype):
+    """``2**e`` for integer ``e`` in the normal range of ``dtype`` (clipped to it), built from its bits."""
+    utype, stype, nm, emax, bias = _float_layout(dtype)
+    e = jnp.clip(e, 1 - bias, bias).astype(stype)
+    return lax.bitcast_convert_type((e + bias).astype(utype) << nm, dtype)
+
+
+def _ldexp(x, k):
+    """``x · 2**k`` for an integer array ``k`` of any size (two exact power-of-two factors)."""
+    h = k // 2
+    return x * _pow2(h, x.dtype) * _pow2(k - h, x.dtype)
+
+
+def _max_abs(x, axis=-1):
+    """Largest magnitude along ``axis`` (written out for the short axes used here: one fused loop)."""
+    x = jnp.abs(jnp.moveaxis(x, axis, 0))
+    m = x[0]
+    for xi in x[1:]:
+        m = jnp.maximum(m, xi)
+    return m
+
+
+def _rescaled(q):
+    """``(q · 2**k, k)``, exact in every component, with ``|q · 2**k|²`` free of over- and underflow.
+
+    When every vector of the batch has its largest magnitude in ``[2**-L, 2**L]`` (``L`` a quarter of the
+    exponent range: the common case, and the only one where nothing needs doing) it returns ``(q, 0)``;
+    the check is one pass over the batch and the choice is made once for the batch (``lax.cond``). Otherwise
+    see :func:`_rescaled_bits`.
+    """
+    fi = jnp.finfo(q.dtype)
+    m = _max_abs(lax.stop_gradient(q))
+    lo, hi = 2.0 ** (fi.minexp // 4), 2.0 ** (fi.maxexp // 4)
+    moderate = jnp.all((m >= lo) & (m <= hi))
+    _, stype, _, _, _ = _float_layout(q.dtype)
+    return lax.cond(moderate, lambda q: (q, jnp.zeros(q.shape[:-1], stype)), _rescaled_bits, q)
+
+
+def _rescaled_bits(q):
+    """``(q · 2**k, k)``, exact in every component, with the largest magnitude along the last axis in ``[2, 4)``.
+
+    Built on the bits (exponent fields), not by multiplication: XLA on CPU flushes subnormal numbers to
+    zero in arithmetic, so ``q * 2**k`` would turn a quaternion of subnormal components into the zero
+    quaternion; here their mantissas are converted exactly. The direction is kept bit for bit, except
+    for components below ``2**-bias`` relative to the largest (far below rounding), which become 0; and
+    the squares of the result neither overflow nor underflow. ``k`` is an integer array ``(...)``
+    (``0`` where a component is inf or NaN: those propagate). This is how every function here avoids
+    forming ``|q|²`` of a huge or tiny quaternion (GG III.6's ``2/|q|²`` included). Zero derivative of
+    the scale, as a piecewise constant should have; the derivative of ``q · 2**k`` is ``2**k``.
+    """
+    dt = q.dtype
+    utype, stype, nm, emax, bias = _float_layout(dt)
+    bits = lax.bitcast_convert_type(lax.stop_gradient(q), utype)
+    E = ((bits >> nm) & utype(emax)).astype(stype)
+    M = bits & utype(2**nm - 1)
+    sgn = jnp.where((bits >> (8 * jnp.dtype(dt).itemsize - 1)) > 0, -1.0, 1.0).astype(dt)
+    Emax = jnp.max(E, axis=-1)
+    special = Emax == emax  # inf or NaN somewhere: leave q alone
+    k = jnp.where(special, 0, jnp.where(Emax > 0, bias + 1 - Emax, bias - 1)).astype(stype)
+    kk = k[..., None]
+    F = E + kk  # the new exponent field of a normal component
+    normal = lax.bitcast_convert_type(
+        (bits & ~(utype(emax) << nm)) | (jnp.clip(F, 0, emax - 1).astype(utype) << nm), dt
+    )
+    normal = jnp.where(F >= 1, normal, 0.0 * sgn)
+    # a subnormal component: M · 2**(1 - bias - nm) exactly, times 2**k
+    sub = sgn * M.astype(dt) * _pow2(1 - bias - nm + kk, dt)
+    sub = jnp.where(kk >= nm, sub, jnp.where(Emax[..., None] == 0, sgn * M.astype(dt) * _pow2(-nm, dt), 0.0 * sgn))
+    qs = jnp.where(E >= 1, normal, sub)
+    # value from the bits, derivative 2**k from the straight-through product (its value is 0)
+    scale = lax.stop_gradient(_ldexp(jnp.ones_like(q[..., 0]), k)[..., None])
+    qs = qs + (q * scale - lax.stop_gradient(q * scale))
+    return jnp.where(special[..., None], q, qs), k
+
+
 def identity(shape: tuple[int, ...] = (), dtype=None) -> jax.Array:
     """The identity rotation ``(1, 0, 0, 0)``, broadcast to ``shape + (4,)``."""
     e = jnp.zeros((4,), dtype=dtype or jnp.result_type(float)).at[0].set(1)
@@ -85,20 +172,29 @@ def conjugate(q) -> jax.Array:
 
 
 def norm(q) -> jax.Array:
-    """Euclidean norm, shape ``(...)``; its gradient at 0 is 0 rather than NaN."""
-    return safe_norm(_q(q), axis=-1)
+    """Euclidean norm, shape ``(...)``; its gradient at 0 is 0 rather than NaN.
+
+    Computed on ``q`` scaled by an exact power of two, so it is right for every finite ``q`` whose norm
+    is representable (``|q|²`` itself may over- or underflow). A norm below the smallest normal number
+    comes out 0 where XLA flushes subnormal results to zero (its CPU backend does).
+    """
+    qs, k = _rescaled(_q(q))
+    return _ldexp(safe_norm(qs, axis=-1), -k)
 
 
 def inverse(q) -> jax.Array:
-    """Multiplicative inverse ``q* / |q|²`` (any nonzero quaternion)."""
-    q = _q(q)
-    return conjugate(q) / jnp.sum(q * q, axis=-1, keepdims=True)
+    """Multiplicative inverse ``q* / |q|²`` (any nonzero quaternion; inf where ``1/|q|`` overflows)."""
+    qs, k = _rescaled(_q(q))
+    return _ldexp(conjugate(qs) / jnp.sum(qs * qs, axis=-1, keepdims=True), k[..., None])
 
 
 def normalize(q) -> jax.Array:
-    """``q / |q|``. The zero quaternion has no direction: the result is NaN there."""
-    q = _q(q)
-    return q / jnp.linalg.norm(q, axis=-1, keepdims=True)
+    """``q / |q|`` for any finite nonzero ``q`` (scaled first: no overflow or underflow in ``|q|²``).
+
+    The zero quaternion has no direction: the result is NaN there.
+    """
+    qs, _ = _rescaled(_q(q))
+    return qs / jnp.sqrt(jnp.sum(qs * qs, axis=-1, keepdims=True))
 
 
 def dot(p, q) -> jax.Array:
@@ -115,10 +211,11 @@ def canonical(q) -> jax.Array:
 def to_matrix(q) -> jax.Array:
     """Rotation matrix for column vectors, ``(..., 4) -> (..., 3, 3)``.
 
-    The entries are GG III.6's matrix (p. 128) with ``2`` replaced by ``2 / |q|²``, so any nonzero
-    ``q`` gives the rotation of ``q / |q|`` (as ``urot.c`` does); the zero quaternion gives NaN.
+    The entries are GG III.6's matrix (p. 128) with ``2`` replaced by ``2 / |q|²``, so any finite
+    nonzero ``q`` gives the rotation of ``q / |q|`` (as ``urot.c`` does); ``q`` is first scaled by an
+    exact power of two, so ``|q|²`` cannot over- or underflow. The zero quaternion gives NaN.
     """
-    q = _q(q)
+    q, _ = _rescaled(_q(q))
     w, x, y, z = jnp.moveaxis(q, -1, 0)
     s = 2.0 / (w * w + x * x + y * y + z * z)
     xs, ys, zs = x * s, y * s, z * s
@@ -133,16 +230,10 @@ def to_matrix(q) -> jax.Array:
     return jnp.stack([jnp.stack(r, axis=-1) for r in rows], axis=-2)
 
 
-def from_matrix(m) -> jax.Array:
-    """Unit quaternion with ``w >= 0`` of a rotation matrix, ``(..., 3, 3) -> (..., 4)``.
-
-    Shepperd's method: of the four algebraically equivalent formulas, each point uses the one whose
-    pivot (``1 + trace`` or ``1 + 2 m_ii - trace``) is largest, so no division by a small number
-    happens. The input is assumed orthogonal with determinant +1; for a slightly non-orthogonal
-    matrix the result is normalised.
-    """
-    m = as_float(m, "m")
-    check_trailing_shape(m, (3, 3), "m")
+def _shepperd(m) -> jax.Array:
+    """Shepperd's method on an (exactly or nearly) orthogonal matrix: of the four algebraically equivalent
+    formulas, each matrix uses the one whose pivot (``1 + trace`` or ``1 + 2 m_ii - trace``) is largest,
+    so no division by a small number happens."""
     m00, m11, m22 = m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]
     tr = m00 + m11 + m22
     d21, d02, d10 = m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]
@@ -163,27 +254,139 @@ def from_matrix(m) -> jax.Array:
     return canonical(normalize(q))
 
 
+def _quadratic_forms() -> np.ndarray:
+    """``E[i, j]``, symmetric 4×4, with ``to_matrix(q)[i, j] = qᵀ E[i, j] q`` for unit ``q``."""
+    E = np.zeros((3, 3, 4, 4))
+    w, x, y, z = range(4)
+    for i, signs in enumerate(((1, 1, -1, -1), (1, -1, 1, -1), (1, -1, -1, 1))):
+        E[i, i] = np.diag(signs)
+    for (i, j), terms in {
+        (0, 1): ((x, y, 2), (w, z, -2)), (1, 0): ((x, y, 2), (w, z, 2)),
+        (0, 2): ((x, z, 2), (w, y, 2)), (2, 0): ((x, z, 2), (w, y, -2)),
+        (1, 2): ((y, z, 2), (w, x, -2)), (2, 1): ((y, z, 2), (w, x, 2)),
+    }.items():
+        for a, b, c in terms:
+            E[i, j, a, b] += c / 2
+            E[i, j, b, a] += c / 2
+    return E
+
+
+_E = _quadratic_forms()
+
+
+def _nearest_rotation_quaternion(m) -> jax.Array:
+    """Quaternion of the rotation ``R`` nearest ``m`` in the Frobenius norm: the unit eigenvector of the
+    largest eigenvalue of the symmetric ``K(m) = Σ m_ij E_ij``, since ``tr(Rᵀm) = qᵀK(m)q`` and
+    ``|m - R|²_F = |m|²_F + 3 - 2 tr(Rᵀm)`` (Horn 1987; Bar-Itzhack 2000)."""
+    K = jnp.einsum("...ij,ijab->...ab", m, jnp.asarray(_E, m.dtype))
+    _, vecs = jnp.linalg.eigh(K)
+    return canonical(vecs[..., :, -1])
+
+
+def _det3(m):
+    return (
+        m[..., 0, 0] * (m[..., 1, 1] * m[..., 2, 2] - m[..., 1, 2] * m[..., 2, 1])
+        - m[..., 0, 1] * (m[..., 1, 0] * m[..., 2, 2] - m[..., 1, 2] * m[..., 2, 0])
+        + m[..., 0, 2] * (m[..., 1, 0] * m[..., 2, 1] - m[..., 1, 1] * m[..., 2, 0])
+    )
+
+
+def from_matrix(m) -> jax.Array:
+    """Unit quaternion with ``w >= 0`` of the rotation nearest ``m``, ``(..., 3, 3) -> (..., 4)``.
+
+    What is computed: the rotation ``R`` that minimises the Frobenius distance ``|m - R|_F`` (the
+    orthogonal factor of the polar decomposition ``m = R S`` when ``det m > 0``; scipy's ``from_matrix``
+    projects the same way, with an SVD), and its quaternion. So a scaled rotation ``c R`` gives ``R``,
+    and a slightly non-orthogonal, noisy or sheared matrix gives its nearest rotation.
+
+    How: a matrix that is a rotation to rounding (``|m mᵀ - I| <= 32 eps`` entrywise) takes Shepperd's
+    method: of the four algebraically equivalent formulas, the one whose pivot (``1 + trace`` or
+    ``1 + 2 m_ii - trace``) is largest, so no division by a small number happens; it is exact to
+    rounding there, and its first derivatives are set to those of the projection (the body-frame
+    rotation ``skew(Rᵀ dm)``), so they are the same on both paths. Any other matrix takes the eigenvector
+    of the largest eigenvalue of Bar-Itzhack's symmetric 4×4 matrix ``K(m)`` (linear in ``m``), whose
+    maximiser of ``qᵀKq = tr(R(q)ᵀ m)`` is exactly the nearest rotation's quaternion (Horn 1987). Under
+    ``jit`` the eigen path runs only when a batch holds a non-rotation. Matrices outside a moderate range
+    of magnitudes are first scaled by an exact power of two (``|m|²`` would over- or underflow).
+
+    ``det m <= 0`` (a reflection, or a singular matrix) raises ``ValueError`` when ``m`` is concrete:
+    it is no rotation, however distorted. Under ``jit`` the result there is still the quaternion of the
+    nearest rotation (for a reflection, ``U diag(1, 1, -1) Vᵀ`` of the SVD); a NaN entry gives NaN.
+
+    References: S. W. Shepperd, "Quaternion from rotation matrix", J. Guidance and Control 1 (1978);
+    B. K. P. Horn, "Closed-form solution of absolute orientation using unit quaternions", JOSA A 4 (1987);
+    I. Y. Bar-Itzhack, "New method for extracting the quaternion from a rotation matrix", J. Guidance,
+    Control, and Dynamics 23 (2000).
+    """
+    m = as_float(m, "m")
+    check_trailing_shape(m, (3, 3), "m")
+    fi = jnp.finfo(m.dtype)
+    mx = jnp.maximum(_max_abs(_max_abs(m)), fi.tiny)  # (...)
+    lo, hi = 2.0 ** (fi.minexp // 4), 2.0 ** (fi.maxexp // 4)
+    moderate = (mx >= lo) & (mx <= hi)
+    ms = jnp.where(moderate[..., None, None], m, _rescaled(m.reshape(m.shape[:-2] + (9,)))[0].reshape(m.shape))
+    # (rotations stay bit for bit as they are)
+    check_values(
+        lambda d: d > 0, _det3(ms),
+        "m must have a positive determinant (a rotation, possibly scaled, noisy or slightly non-orthogonal); "
+        "det m <= 0 is a reflection or a singular matrix, not a rotation",
+    )
+    gram = jnp.einsum("...ij,...kj->...ik", ms, ms)
+    orth = _max_abs(_max_abs(gram - jnp.eye(3, dtype=m.dtype))) <= 32 * fi.eps
+
+    def fast(ms):
+        q0 = lax.stop_gradient(_shepperd(ms))
+        # derivative of the projection at a rotation R: dR = R [ω]× with [ω]× = skew(Rᵀ dm), i.e.
+        # dq = q ⊗ (0, ω)/2; written as f(m) - stop_gradient(f(m)), value 0 exactly, derivative f'
+        A = jnp.einsum("...ji,...jk->...ik", lax.stop_gradient(ms), ms)
+        om = 0.5 * jnp.stack([A[..., 2, 1] - A[..., 1, 2], A[..., 0, 2] - A[..., 2, 0], A[..., 1, 0] - A[..., 0, 1]], -1)
+        f = 0.5 * multiply(q0, jnp.concatenate([jnp.zeros_like(om[..., :1]), om], -1))
+        return q0 + (f - lax.stop_gradient(f))
+
+    def general(ms):
+        return jnp.where(orth[..., None], fast(ms), _nearest_rotation_quaternion(ms))
+
+    return lax.cond(jnp.all(orth), fast, general, ms)
+
+
 def from_axis_angle(axis, angle) -> jax.Array:
-    """Quaternion of the rotation by ``angle`` (radians, ``(...)``) about ``axis`` (``(..., 3)``, normalised here)."""
+    """Quaternion ``(cos(angle/2), sin(angle/2) n)`` of the rotation by ``angle`` about ``n = axis/|axis|``.
+
+    Parameters
+    ----------
+    axis : array_like, shape ``(..., 3)``
+        Any finite nonzero vector (normalised here, after an exact power-of-two scaling, so tiny and
+        huge axes are fine). A zero axis defines no rotation: ``ValueError`` when the array is
+        concrete; under ``jit`` the result is NaN in all four components (not a rotation).
+    angle : array_like, shape ``(...)``
+        Radians; broadcasts against the batch of ``axis``.
+    """
     axis = as_float(axis, "axis")
     check_trailing_shape(axis, (3,), "axis")
+    msg = "axis must be a nonzero 3-vector (a zero axis defines no rotation)"
+    check_values(lambda a: np.max(np.abs(a), axis=-1, keepdims=True) > 0, axis, msg)
     half = 0.5 * as_float(angle, "angle")[..., None]
-    n = axis / jnp.linalg.norm(axis, axis=-1, keepdims=True)
-    return jnp.concatenate([jnp.cos(half), jnp.sin(half) * n], axis=-1)
+    a, _ = _rescaled(axis)
+    bad = (_max_abs(a) == 0)[..., None]
+    a = jnp.where(bad, 1.0, a)  # double where: finite gradients elsewhere
+    n = a / jnp.sqrt(jnp.sum(a * a, axis=-1, keepdims=True))
+    q = jnp.concatenate([jnp.broadcast_to(jnp.cos(half), n[..., :1].shape), jnp.sin(half) * n], axis=-1)
+    return jnp.where(bad, jnp.nan, q)
 
 
 def rotation_angle(q) -> jax.Array:
     """Rotation angle in ``[0, π]`` of a unit quaternion, ``2 atan2(|v|, |w|)``; shape ``(...)``.
 
-    ``atan2`` keeps full precision near 0 and π, where ``2 acos|w|`` loses half the digits.
+    ``atan2`` keeps full precision near 0 and π, where ``2 acos|w|`` loses half the digits. A
+    non-unit ``q`` gives the angle of ``q/|q|`` (any finite magnitude: it is scaled first).
     """
-    q = _q(q)
+    q, _ = _rescaled(_q(q))
     return 2.0 * jnp.arctan2(safe_norm(q[..., 1:]), jnp.abs(q[..., 0]))
 
 
 def to_axis_angle(q) -> tuple[jax.Array, jax.Array]:
     """``(axis (..., 3), angle (...))`` with angle in ``[0, π]``; the axis of the identity is ``(0, 0, 1)``."""
-    q = canonical(_q(q))
+    q = canonical(_rescaled(_q(q))[0])
     v = q[..., 1:]
     s = safe_norm(v)
     ang = 2.0 * jnp.arctan2(s, q[..., 0])
@@ -267,14 +470,22 @@ def log(q) -> jax.Array:
 
     For a unit quaternion the scalar part is 0 and the vector part is half the rotation vector when
     ``w >= 0``. At ``v = 0`` with ``w > 0`` the result is ``(log w, 0)``, smooth there (derivatives
-    of every order); at ``v = 0`` with ``w < 0`` the logarithm is not unique (any axis):
-    ``(log|w|, 0)`` is returned. The zero quaternion gives ``-inf`` in the scalar part.
+    of every order). At ``v = 0`` with ``w < 0`` (a negative real) every ``(log|w|, π n)`` with a unit
+    ``n`` is a logarithm (``exp(π n) = -1``); the module returns ``n = (1, 0, 0)``, like the complex
+    ``log(-1) = iπ``, so that ``exp(log q) = q``, ``power(q, 1) = q`` and ``power(q, -1) = q⁻¹`` hold
+    there too. The axis jumps across that branch cut (the length of the vector part tends to π from
+    every side); gradients stay finite. ``q`` is scaled by an exact power of two first, so any finite
+    nonzero magnitude works (``log|q| = log|q s| - log s``). The zero quaternion gives ``-inf`` in
+    the scalar part and 0 in the vector part.
     """
     q = _q(q)
-    w, v = q[..., 0], q[..., 1:]
+    qs, kq = _rescaled(q)
+    w, v = qs[..., 0], qs[..., 1:]
     s = jnp.sum(v * v, axis=-1)
     coef = _atan2_ratio(s, w)
-    return jnp.concatenate([0.5 * jnp.log(w * w + s)[..., None], coef[..., None] * v], axis=-1)
+    negreal = (s == 0) & (w < 0)
+    vec = jnp.where(negreal[..., None], jnp.array([jnp.pi, 0.0, 0.0], dtype=q.dtype), coef[..., None] * v)
+    return jnp.concatenate([(0.5 * jnp.log(w * w + s) - kq.astype(q.dtype) * np.log(2.0))[..., None], vec], axis=-1)
 
 
 def power(q, t) -> jax.Array:
@@ -292,26 +503,12 @@ def power(q, t) -> jax.Array:
 _SPIN_AXIS_ULPS = 8.0
 
 
-def _sincospi(x):
-    """``(sin πx, cos πx)`` with the argument reduced exactly, so both are exact at half-integers.
+def _spin_args(q0, q1, spins, t=None, rescale=True):
+    """Validate and promote the arguments of the slerp family; return arrays of one float dtype.
 
-    ``x = n/2 + r`` with ``n = round(2x)`` and ``|r| <= 1/4`` (the subtraction is exact), then the
-    quadrant ``n mod 4`` picks ``±sin πr`` or ``±cos πr``. At an integer ``x = k`` this gives
-    ``sin = 0`` and ``cos = (-1)^k`` exactly, which is what makes the weight of the far key in
-    :func:`slerp` exactly zero at ``t = 0`` and ``t = 1`` for any number of spins.
-    Differentiable: ``round`` contributes a zero derivative.
+    With ``rescale`` the keys are multiplied by exact powers of two (:func:`_rescaled`), so that
+    their squared norms neither overflow nor underflow; the directions are unchanged bit for bit.
     """
-    n = jnp.round(2.0 * x)
-    r = x - 0.5 * n
-    m = n - 4.0 * jnp.floor(0.25 * n)
-    s, c = jnp.sin(jnp.pi * r), jnp.cos(jnp.pi * r)
-    sin = jnp.where(m == 0, s, jnp.where(m == 1, c, jnp.where(m == 2, -s, -c)))
-    cos = jnp.where(m == 0, c, jnp.where(m == 1, -s, jnp.where(m == 2, -c, s)))
-    return sin, cos
-
-
-def _spin_args(q0, q1, spins, t=None):
-    """Validate and promote the arguments of the slerp family; return arrays of one float dtype."""
     q0, q1 = _q(q0, "q0"), _q(q1, "q1")
     check_integer(spins, "spins")
     k = jnp.asarray(spins)
@@ -328,25 +525,14 @@ def _spin_args(q0, q1, spins, t=None):
         ) from err
     for name, q in (("q0", q0), ("q1", q1)):
         msg = f"{name} must be nonzero quaternions (they are normalised)"
-        check_values(lambda n: n > 0, jnp.sum(q * q, axis=-1), msg)
-    out = [q0.astype(dtype), q1.astype(dtype), k.astype(dtype)]
+        check_values(lambda a: np.max(np.abs(a), axis=-1, keepdims=True) > 0, q, msg)  # NumPy: subnormals count
+    q0, q1 = q0.astype(dtype), q1.astype(dtype)
+    if rescale:
+        q0, q1 = _rescaled(q0)[0], _rescaled(q1)[0]
+    out = [q0, q1, k.astype(dtype)]
     if t is not None:
         out.append(floats[2].astype(dtype))
     return out
-
-
-def _even_trig(x, x2):
-    """``(sin x, cos x, sin x / x)`` from ``x`` and ``x2 = x²``, the even two smooth in ``x2`` at 0.
-
-    Below the series cut ``cos`` and ``sinc`` are polynomials in ``x2`` (so they are as smooth
-    as ``x2`` is, to every order); above it they come from the same ``sin x``, ``cos x`` as the
-    first output: one sine and one cosine per element in all.
-    """
-    small = x2 < _series_cut(x2.dtype)
-    sn, cs = jnp.sin(x), jnp.cos(x)
-    cos = jnp.where(small, 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0)), cs)
-    sinc = jnp.where(small, 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0)), sn / jnp.where(small, 1.0, x))
-    return sn, cos, sinc
 
 
 def _safe_sqrt(x):
@@ -359,6 +545,16 @@ def _dot4(p, q):
     """Dot product over the last axis of length 4, written out: one fused elementwise loop on CPU
     (a reduction over a minor axis of length 4 compiles to a slow separate kernel)."""
     return p[..., 0] * q[..., 0] + p[..., 1] * q[..., 1] + p[..., 2] * q[..., 2] + p[..., 3] * q[..., 3]
+
+
+def _pow2_ratio(AA, BB):
+    """A power of two within a factor ``√2·√2`` of ``sqrt(AA/BB)`` (exactly 1 when ``BB/2 <= AA <= 2 BB``),
+    read off the exponent bits of ``AA/BB``: no logarithm or power."""
+    utype, stype, nm, emax, bias = _float_layout(AA.dtype)
+    r = AA / BB
+    e = ((lax.bitcast_convert_type(r, utype) >> nm) & utype(emax)).astype(stype) - bias  # floor(log2 r)
+    h = jnp.where(e >= 0, (e + 1) // 2, -((-e) // 2))  # about log2(r)/2, 0 for r in [1/2, 2)
+    return _pow2(h, AA.dtype)
 
 
 def _spin_frame(q0, q1):
@@ -385,7 +581,7 @@ def _spin_frame(q0, q1):
     # Keys of very different norms: first scale B by the power of two (exact) nearest |A|/|B|, so
     # that the radial part of D, which rounding in a would leak into the tangent, stays small.
     # For unit keys the scale is exactly 1.
-    scale = jnp.ldexp(jnp.ones_like(nA), jnp.round(jnp.log2(nA / nB)).astype(jnp.int32))
+    scale = _pow2_ratio(nA * nA, nB * nB)
     Bs, nBs = B * scale[..., None], nB * scale
     D = Bs - A
     Pa = (D - _dot4(a, D)[..., None] * a) / nBs[..., None]  # ⊥_a(B)/|B|: length sin θ
@@ -454,17 +650,43 @@ def slerp(q0, q1, t, spins=0) -> jax.Array:
     (body frame) through the 3-D angle ``2tφ``, i.e. ``2θ + 2kπ`` in all. ``q(1) = (-1)^k B``:
     the same orientation as ``q1``, reached after ``k`` extra turns.
 
-    *Evaluation.* The two-term formula is exact mathematics but poor arithmetic: for ``k != 0`` its
-    weights are ``O(1/sin θ)`` and cancel, so in float32 it loses ``eps/θ`` (and with ``acos``
-    for θ, ``eps/θ²``). Here the same path is evaluated as ``q(t) = cos(tφ) a + sin(tφ) p`` with
-    ``a = q0/|q0|`` and the unit tangent ``p`` taken from the *difference* ``B - A``, which
-    floating point subtracts with an error relative to the (small) result; ``tφ`` is split as
-    ``tθ + π tk`` with an exact ``sin πx``, ``cos πx``; and for ``t > 1/2`` the circle is run
-    backwards from the end key. Consequences (tested): the norm is 1 to a few ulps; the error
-    against the exact path of the given keys stays at a few ulps for every θ, not ``eps/θ`` (for
-    unit keys; keys of unequal norm, whose normalisation cannot be exact, lose ``eps/θ`` times
-    their norm mismatch); the end keys are hit to one ulp of ``q0/|q0|`` and ``(-1)^k B/|B|`` for
-    any number of spins, the weight of the other key being exactly zero there.
+    *How it is evaluated.* The two-term formula is exact mathematics but, for ``k != 0``, poor
+    arithmetic: its two weights are of size ``1/sin θ`` and cancel to give a result of size one, so
+    every rounding error in ``A`` and ``B`` is multiplied by ``1/θ``; and ``θ = acos(A·B)`` is itself
+    inaccurate for small θ, where the cosine is flat (an error ε in ``A·B`` moves θ by ``ε/θ``). In
+    float64 that rarely shows; in float32, the precision of GPUs and game engines, it does (the III.1
+    chapter's float32 figure). Here the same curve is evaluated as ``cos(tφ) x + sin(tφ) u`` with
+    ``x = A/|A|`` and four precautions:
+
+    1. *The tangent from a difference.* ``u`` is computed from ``D = ρB - A`` (``ρ`` an exact power of
+       two that brings ``|ρB|`` near ``|A|``): its component orthogonal to ``x``, divided by its length
+       ``sin θ``. A floating-point subtraction is accurate relative to its *result*, so ``u``, and with
+       it the spin axis, is accurate to a few ulps however small θ is. The angle is
+       ``θ = 2 atan(sin θ/(1 + cos θ))``, which never cancels, with ``sin²θ = |D|² - (x·D)²`` (over
+       ``|ρB|²``) from dot products of ``D``, which does not cancel either.
+    2. *Exact end keys.* ``tφ = tθ + πtk`` is reduced exactly: ``tk = m/2 + r`` with an integer ``m``
+       and ``|r| <= 1/4`` (the subtraction is exact), one sine and cosine of ``β = tθ + πr``, and the
+       quadrant ``m mod 4`` swaps and negates them. For ``t > 1/2`` the circle is run backwards from
+       ``(-1)^k B``. So the weight of the far key is *exactly* zero at ``t = 0`` and ``t = 1`` for any
+       number of spins, and the path lands on its keys to one ulp of ``q0/|q0|`` and
+       ``(-1)^k B/|B|`` (the naive ``sin(θ + kπ)`` misses them by ``k`` ulps of π and more).
+    3. *Coinciding keys* (below). For ``k = 0`` the even functions of θ come from θ² and
+       ``sin(tθ)/sin θ`` is written ``t sinc(tθ) θ/sin θ``, polynomials in θ² near 0.
+    4. *Keys of any magnitude.* The keys are first scaled by exact powers of two (on their bits, so
+       that subnormal keys survive XLA's flush-to-zero on CPU), so ``|q|²`` cannot over- or underflow;
+       a drifted key is fine, the zero quaternion raises ``ValueError`` (NaN under ``jit``).
+
+    Consequences (tested): the norm is 1 to a few ulps; the error against the exact path of the given
+    keys stays at a few ulps for every θ, not ``eps/θ`` (for unit keys; keys of unequal norm, whose
+    normalisation cannot be exact, lose ``eps/θ`` times their norm mismatch).
+
+    *Cost.* Everything is a function of six dot products per sample (of the keys and of ``D``), so
+    the work is scalar: one arctangent, one sine and one cosine, three reciprocal square roots and two
+    divisions, then ``q_i = cA A_i + cB B_i + cD D_i`` per component. On a CPU, XLA fuses elementwise
+    work into loops but ends a loop at each expensive operation (division, root, transcendental) that
+    has several users, writing the value to memory and reading it back; for large batches that memory
+    traffic, not the arithmetic, bounds the time. (The previous version of this function evaluated
+    two sines, two cosines, a logarithm and a power per sample, and about as many loops.)
 
     *Degenerate keys.* For ``k = 0`` the path is smooth in ``q0``, ``q1`` and ``t`` everywhere,
     including ``q0 = ±q1`` (where it is the constant ``q0``): the even functions of θ are
@@ -497,26 +719,83 @@ def slerp(q0, q1, t, spins=0) -> jax.Array:
     (5, 4)
     """
     q0, q1, k, t = _spin_args(q0, q1, spins, t)
-    a, b, Pa, Pb, na, nb, theta, theta2, deg = _spin_frame(q0, q1)
-    k = jnp.where(deg, 0.0, k)  # no axis: no spins
-    sinc_theta = _sinc_theta(theta, theta2, na)
+    cA, cB, cD, gB = _slerp_coefficients(q0, q1, t, k)
+    # the only work per component: q_i = cA A_i + cB B_i + cD D_i, with the difference D_i = ρB_i - A_i of
+    # the exactly scaled keys formed here again (one subtraction), so that it keeps its full accuracy
+    return cA[..., None] * q0 + cB[..., None] * q1 + cD[..., None] * (gB[..., None] * q1 - q0)
+
+
+def _slerp_coefficients(q0, q1, t, k):
+    """Per-sample scalars of :func:`slerp`: ``q = cA q0 + cB q1 + cD (gB q1 - q0)`` (see its Notes).
+
+    ``q0``, ``q1`` come scaled by :func:`_spin_args` (largest component in ``[2, 4)``). Everything here
+    is a function of six dot products of the keys and of their difference, so the work per sample is
+    scalar, and it is written with as few operations as XLA treats as expensive (one arctangent, one
+    sine, one cosine, three reciprocal square roots, two divisions), because on CPU each expensive
+    value with several users ends a fused loop: the intermediate is written to memory and read back.
+    """
+    dt = q0.dtype
+    eps = jnp.finfo(dt).eps
+    A, B0 = [q0[..., i] for i in range(4)], [q1[..., i] for i in range(4)]
+    dot = lambda u, v: u[0] * v[0] + u[1] * v[1] + u[2] * v[2] + u[3] * v[3]
+    AB0 = dot(A, B0)
+    sB = jnp.where(AB0 < 0, -1.0, 1.0).astype(dt)  # the hemisphere flip (quatspin.c's bflip)
+    B = [x * sB for x in B0]
+    AA, BB, AB = dot(A, A), dot(B0, B0), jnp.abs(AB0)
+    rho = _pow2_ratio(AA, BB)  # |ρB| ≈ |A|, so that D has a small radial part
+    gB = rho * sB
+    D = [x * gB - y for x, y in zip(B0, A)]  # exact scalings, one rounding: accurate relative to |D|
+    AD, BD, DD = dot(A, D), dot(B, D), dot(D, D)
+    iA, iB = lax.rsqrt(AA), lax.rsqrt(BB)  # 1/|A|, 1/|B|
+    iAA, iBB = iA * iA, iB * iB
+    # sin²θ from either key's frame: |D - (a·D) a|²/|ρB|² and |(b·D) b - D|²/|A|² (no cancellation)
+    xa = DD - AD * AD * iAA
+    xb = DD - BD * BD * iBB
+    sa2 = jnp.where(xa >= 0, xa, 0.0) * iBB / (rho * rho)
+    sb2 = jnp.where(xb >= 0, xb, 0.0) * iAA
     near = t <= 0.5  # evaluate from the nearer key: the end key is then hit exactly
+    s2 = jnp.where(near, sa2, sb2)
+    pos_s = s2 > 0
+    i_n = lax.rsqrt(jnp.where(pos_s, s2, 1.0))  # 1/sin θ (double where: finite gradients at 0)
+    n = jnp.where(pos_s, s2 * i_n, 0.0)  # sin θ
+    cos = AB * iA * iB  # cos θ >= 0
+    theta = 2.0 * jnp.arctan(n / (1.0 + cos))  # tan(θ/2) = sin θ/(1 + cos θ): no cancellation
+    pos = cos > 0
+    u = s2 / jnp.where(pos, cos * cos, 1.0)
+    cut = _series_cut(dt)
+    series = pos & (u < cut)
+    theta2 = jnp.where(series, u * _atan_ratio_series(jnp.where(series, u, 0.0)) ** 2, theta * theta)
+    deg = sa2 <= (_SPIN_AXIS_ULPS * eps) ** 2  # no spin axis: the keys agree to rounding
+    k = jnp.where(deg, 0.0, k)
+    k0 = k == 0
     tau = jnp.where(near, t, 1.0 - t)
-    x = jnp.where(near[..., None], a, b)
-    P = jnp.where(near[..., None], Pa, Pb)
-    U = _unit(P, jnp.where(near, na, nb), deg)
     parity = k - 2.0 * jnp.floor(0.5 * k)
     sign = jnp.where(near, 1.0, 1.0 - 2.0 * parity)  # (-1)^k on the way back from the end key
-    spi, cpi = _sincospi(tau * k)
-    # q = cos(τφ) x + sin(τφ) U with τφ = τθ + πτk, and sin(τθ) U = [sin(τθ)/sin θ] P written as
-    # τ sinc(τθ)/sinc θ · P: for k = 0 the path is then smooth (every order) through θ = 0.
-    st, ct, sct = _even_trig(tau * theta, tau * tau * theta2)
-    # the three weights per sample are materialised before the 4-component combination:
-    # otherwise XLA fuses them into it and evaluates every sine and cosine four times
-    cx, cp, cu = jax.lax.optimization_barrier(
-        (sign * (ct * cpi - st * spi), sign * (tau * sct / sinc_theta * cpi), sign * (ct * spi))
-    )
-    return cx[..., None] * x + cp[..., None] * P + cu[..., None] * U
+    # τφ = τθ + πτk = β + (π/2)·m with τk = m/2 + r exactly, |r| <= 1/4, β = τθ + πr: one sine and
+    # cosine of β, turned by the quadrant m mod 4 (exact), so sin = 0 and cos = ±1 exactly at τ = 0
+    x = tau * k
+    m = jnp.round(2.0 * x)
+    beta = tau * theta + jnp.pi * (x - 0.5 * m)
+    quad = m - 4.0 * jnp.floor(0.25 * m)
+    x2 = tau * tau * theta2  # (τθ)², smooth at θ = 0: for k = 0 the even functions come from it
+    small = k0 & (x2 < cut)
+    sb_, cb_ = jnp.sin(beta), jnp.cos(beta)
+    cb_ = jnp.where(small, 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0)), cb_)
+    sinc_b = jnp.where(small, 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0)), sb_ / jnp.where(small, 1.0, beta))
+    sin_tp = jnp.where(quad == 0, sb_, jnp.where(quad == 1, cb_, jnp.where(quad == 2, -sb_, -cb_)))
+    cos_tp = jnp.where(quad == 0, cb_, jnp.where(quad == 1, -sb_, jnp.where(quad == 2, -cb_, sb_)))
+    # θ/sin θ: a polynomial in θ² near 0 (smooth to every order), θ · (1/sin θ) elsewhere
+    small_t = theta2 < cut
+    inv_sinc = jnp.where(small_t, 1.0 + theta2 / 6.0 * (1.0 + theta2 * (7.0 / 60.0) * (1.0 + theta2 * (31.0 / 294.0))), theta * i_n)
+    # q = cos(τφ) x + w P, P the tangent of length sin θ: for k = 0, w = sin(τθ)/sin θ written as
+    # τ sinc(τθ) θ/sin θ (smooth through θ = 0, every order); otherwise w = sin(τφ)/sin θ
+    w = sign * jnp.where(k0, tau * sinc_b * inv_sinc, sin_tp * jnp.where(k0, 0.0, i_n))
+    cx = sign * cos_tp
+    # near: x = A/|A|, P = (D - (A·D/|A|²) A)/|ρB|;  far: x = B/|B|, P = ((B·D/|B|²) B - D)/|A|
+    cD = jnp.where(near, w * iB / rho, -w * iA)
+    cA = jnp.where(near, cx * iA - cD * AD * iAA, 0.0)
+    cB = jnp.where(near, 0.0, (cx * iB + w * BD * iBB * iA) * sB)
+    return cA, cB, cD, gB
 
 
 def slerp_exp(q0, q1, t, spins=0) -> jax.Array:

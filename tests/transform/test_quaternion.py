@@ -716,3 +716,162 @@ def test_extrapolation_follows_the_same_great_circle(x64):
     r = jq.multiply(jq.conjugate(A), Bp)  # A* B'
     np.testing.assert_allclose(jq.slerp(A, B, 2.0), jq.multiply(A, jq.multiply(r, r)), atol=1e-14)
     np.testing.assert_allclose(jq.slerp(A, B, -1.0), jq.multiply(A, jq.conjugate(r)), atol=1e-14)
+
+
+# ==========================================================================================================
+# Families of cases from peer libraries' test suites (scipy.spatial.transform, transforms3d, pyquaternion,
+# numpy-quaternion), translated to our conventions
+
+
+def test_log_of_negative_real_quaternions_is_a_logarithm(dtype):
+    """log(w, 0) for w < 0 has a vector part of length π (any axis; the module takes x), so exp∘log = id,
+    q¹ = q and q⁻¹ is the inverse; previously it was (log|w|, 0), the logarithm of |w|."""
+    tol = 1e-12 if dtype == jnp.float64 else 2e-6
+    for w in (-4.0, -1.0, -1e-3, -2.5e5):
+        q = jnp.array([w, 0.0, 0.0, 0.0], dtype)
+        L = np.asarray(jq.log(q), np.float64)
+        assert np.linalg.norm(L[1:]) == pytest.approx(np.pi, rel=tol), f"log({w}) has no vector part of length π"
+        assert L[0] == pytest.approx(np.log(-w), rel=tol, abs=tol)
+        np.testing.assert_allclose(jq.exp(jq.log(q)), q, rtol=tol, atol=tol * abs(w))
+        np.testing.assert_allclose(jq.power(q, 1.0), q, rtol=tol, atol=tol * abs(w))
+        np.testing.assert_allclose(jq.power(q, -1.0), jq.inverse(q), rtol=tol, atol=tol / abs(w))
+        np.testing.assert_allclose(jq.power(q, 2.0), jq.multiply(q, q), rtol=tol, atol=tol * w * w)
+        h = jq.power(q, 0.5)  # a square root of a negative real: a pure quaternion
+        np.testing.assert_allclose(jq.multiply(h, h), q, rtol=tol, atol=tol * abs(w))
+    # log(-1) is a pure quaternion of length π: -1 is the rotation by 2π, exp(π n) = -1 for every unit n
+    np.testing.assert_allclose(np.linalg.norm(np.asarray(jq.log(jnp.array([-1.0, 0, 0, 0], dtype)))), np.pi, rtol=tol)
+    # approaching the negative real axis, the vector part's length tends to π (the branch cut is in the axis only)
+    for eps in (1e-3, 1e-6):
+        near = jnp.array([-1.0, eps, 0.0, 0.0], dtype)
+        assert np.linalg.norm(np.asarray(jq.log(near))[1:]) == pytest.approx(np.pi, abs=2 * eps)
+    g = jax.grad(lambda x: jnp.sum(quat.log(x) * jnp.arange(1.0, 5.0, dtype=dtype)))(jnp.array([-4.0, 0, 0, 0], dtype))
+    assert np.all(np.isfinite(np.asarray(g)))
+
+
+# scales at which |q|² over- or underflows: near-max and subnormal doubles, 1e±154 and beyond, 2^±600
+_SCALES64 = [2.0**600, 1e154, 1e160, 1e300, 1.5e308, 2.0**-600, 1e-154, 1e-160, 1e-300, 2.0**-1060]
+_SCALES32 = [1e19, 1e20, 3e37, 1e-19, 1e-20, 1e-30, 2.0**-140]
+
+
+def _scaled_back(x, c):
+    """The stored array ``x`` (a scaled quaternion) times an exact power of two near 1/c: its direction, exactly."""
+    e = -int(np.round(np.log2(c)))
+    return np.ldexp(np.asarray(x, np.float64), e)
+
+
+@pytest.mark.parametrize("dtype_name", ["float32", "float64"])
+def test_extreme_magnitudes_scale_before_squaring(dtype_name):
+    """normalize, norm, to_matrix, log, rotation_angle, to_axis_angle, from_axis_angle, inverse, power, slerp,
+    slerp_exp and angular_velocity at |q| where |q|² is not representable: they must act on the direction
+    (scale-invariant functions) or give the true value (norm, log); previously inf, 0, identity or NaN."""
+    dt = jnp.float64 if dtype_name == "float64" else jnp.float32
+    scales = _SCALES64 if dt == jnp.float64 else _SCALES32
+    tol = 1e-13 if dt == jnp.float64 else 3e-6
+    rng = np.random.default_rng(40)
+    u0, u1 = _unit(rng, 2)
+    with jax.enable_x64(dt == jnp.float64):
+        t = jnp.array([0.0, 0.3, 0.75, 1.0], dt)
+        base = np.asarray(jq.slerp(jnp.asarray(u0, dt), jnp.asarray(u1, dt), t, 1), np.float64)
+        for c in scales:
+            q = jnp.asarray(u0 * c, dt)  # the stored key; for subnormals it has fewer digits
+            d = _scaled_back(q, c)
+            d /= np.linalg.norm(d)  # its exact direction, computed in float64 at a harmless scale
+            sub = c < float(jnp.finfo(dt).tiny)
+            tq = 1e-3 if sub else tol  # a subnormal key keeps only a few digits: compare with its own direction
+            msg = f"{dtype_name}, |q| = {c:.3g}"
+            np.testing.assert_allclose(jq.normalize(q), d, atol=tq, err_msg=msg)
+            log_norm = np.log(np.linalg.norm(_scaled_back(q, c))) + np.log(2.0) * np.round(np.log2(c))  # log|q|
+            if not sub:  # a subnormal norm is not representable once XLA flushes subnormal results to zero
+                assert np.log(float(jq.norm(q))) == pytest.approx(log_norm, abs=tq), msg
+            np.testing.assert_allclose(jq.to_matrix(q), _R(d).as_matrix(), atol=tq, err_msg=msg)
+            L = np.asarray(jq.log(q), np.float64)
+            np.testing.assert_allclose(L[1:], np.asarray(jq.log(jnp.asarray(d, dt)), np.float64)[1:], atol=tq, err_msg=msg)
+            assert L[0] == pytest.approx(log_norm, rel=tq), msg
+            assert float(jq.rotation_angle(q)) == pytest.approx(2 * np.arctan2(np.linalg.norm(d[1:]), abs(d[0])), abs=tq), msg
+            ax, ang = jq.to_axis_angle(q)
+            np.testing.assert_allclose(np.asarray(ax) * float(ang), np.asarray(jq.to_axis_angle(jnp.asarray(d, dt))[0]) * float(jq.to_axis_angle(jnp.asarray(d, dt))[1]), atol=tq, err_msg=msg)
+            axis = jnp.asarray(np.array([0.3, -0.5, 0.8]) * c, dt)
+            np.testing.assert_allclose(jq.from_axis_angle(axis, 1.2), jq.from_axis_angle(jnp.asarray([0.3, -0.5, 0.8], dt), 1.2), atol=tq, err_msg=msg)
+            # inverse where the true value is representable; q ⊗ q⁻¹ = 1 in any case where both are finite
+            inv = np.asarray(jq.inverse(q), np.float64)
+            if 1e3 * float(jnp.finfo(dt).tiny) < 1 / c < 1e-3 * float(jnp.finfo(dt).max):
+                np.testing.assert_allclose(inv * c, d * np.array([1, -1, -1, -1]), rtol=tol, atol=tol, err_msg=msg)
+            # powers of a huge or tiny rotation quaternion: the same rotation's powers, scaled by |q|^t
+            p = np.asarray(jq.power(q, 1.0), np.float64)
+            if not sub:  # |q|¹ itself would be subnormal, flushed to zero by XLA
+                np.testing.assert_allclose(_scaled_back(p, c) / np.linalg.norm(_scaled_back(p, c)), d, atol=tq, err_msg=msg)
+            # the slerp family normalises its keys: a key of any magnitude is accepted and gives the same path
+            if not sub:
+                for a_, b_ in ((q, jnp.asarray(u1, dt)), (jnp.asarray(u0, dt), jnp.asarray(u1 * c, dt)), (q, jnp.asarray(u1 * c, dt))):
+                    np.testing.assert_allclose(jq.slerp(a_, b_, t, 1), base, atol=8 * tol, err_msg=msg)
+                    np.testing.assert_allclose(jq.slerp_exp(a_, b_, t, 1), base, atol=1e3 * tol, err_msg=msg)
+                    np.testing.assert_allclose(jq.angular_velocity(a_, b_, 1), jq.angular_velocity(jnp.asarray(u0, dt), jnp.asarray(u1, dt), 1), atol=1e2 * tol, err_msg=msg)
+            # eagerly, a subnormal key is a valid (nonzero) key, not refused
+            quat.slerp(q, jnp.asarray(u1, dt), 0.5)
+
+
+def _nearest_rotation(M):
+    """The rotation nearest M in the Frobenius norm (det M > 0): U Vᵀ from the SVD, in float64."""
+    U, _, Vt = np.linalg.svd(np.asarray(M, np.float64))
+    D = np.ones(U.shape[:-1])
+    D[..., -1] = np.sign(np.linalg.det(U @ Vt))
+    return (U * D[..., None, :]) @ Vt
+
+
+def test_from_matrix_projects_onto_the_nearest_rotation(x64):
+    """Scaled, slightly non-orthogonal, noisy and sheared matrices give the quaternion of the nearest rotation,
+    as scipy's from_matrix does (its SVD projection); before, 0.5 R(90°) came back as a 67.4° rotation."""
+    rng = np.random.default_rng(41)
+    R = _R(_unit(rng, 60)).as_matrix()
+    cases = {
+        "scaled": R * rng.choice([0.5, 3.0, 1e-6, 1e6, 1e-200, 1e200], 60)[:, None, None],
+        "slightly non-orthogonal": R + 1e-7 * rng.normal(size=R.shape),
+        "noisy": R + 0.15 * rng.normal(size=R.shape),
+        "sheared": R @ (np.eye(3) + np.triu(rng.uniform(-0.8, 0.8, (60, 3, 3)), 1)),
+        "anisotropic": R * rng.uniform(0.2, 5.0, (60, 1, 3)),
+    }
+    for name, M in cases.items():
+        q = np.asarray(jq.from_matrix(jnp.asarray(M)))
+        assert np.all(q[:, 0] >= 0) and np.allclose(np.linalg.norm(q, axis=-1), 1.0, atol=1e-15), name
+        scaled = M / np.max(np.abs(M), axis=(-2, -1), keepdims=True)  # scipy squares entries: feed it a safe scale
+        want = Rotation.from_matrix(scaled).as_matrix()
+        np.testing.assert_allclose(jq.to_matrix(q), want, atol=1e-12, err_msg=name)
+        np.testing.assert_allclose(jq.to_matrix(q), _nearest_rotation(M), atol=1e-12, err_msg=name)
+    # the reviewer's case: half a rotation by 90° about z is the rotation by 90°
+    M = 0.5 * Rotation.from_rotvec([0, 0, np.pi / 2]).as_matrix()
+    assert float(jq.rotation_angle(jq.from_matrix(M))) == pytest.approx(np.pi / 2, abs=1e-15)
+    # float32: the same projections to float32 accuracy
+    for name, M in cases.items():
+        if name == "scaled":
+            M = M[np.abs(np.log10(np.max(np.abs(M), axis=(1, 2)))) < 30]
+        q32 = jq.from_matrix(jnp.asarray(M, jnp.float32))
+        assert q32.dtype == jnp.float32
+        np.testing.assert_allclose(np.asarray(jq.to_matrix(q32), np.float64), _nearest_rotation(M), atol=2e-5, err_msg=name)
+    # gradients of the projection are finite and right (check_grads) at a non-orthogonal matrix and at a rotation
+    check_grads(jax.jit(quat.from_matrix), (jnp.asarray(cases["noisy"][:3]),), order=1, modes=["rev"])
+    check_grads(jax.jit(quat.from_matrix), (jnp.asarray(R[:3]),), order=1, modes=["rev"])
+
+
+def test_from_matrix_refuses_reflections_and_singular_matrices(x64):
+    """det <= 0 has no rotation to project onto sensibly (scipy raises too): ValueError eagerly; under jit the
+    documented result is the quaternion of the nearest rotation."""
+    R = Rotation.from_rotvec([0.3, -0.2, 0.9]).as_matrix()
+    for bad in (-R, R @ np.diag([1.0, 1.0, -1.0]), np.zeros((3, 3)), 1e-200 * R @ np.diag([-1.0, 1.0, 1.0])):
+        with pytest.raises(ValueError, match="determinant"):
+            quat.from_matrix(jnp.asarray(bad))
+    F = R @ np.diag([3.0, 2.0, -1.0])  # distinct singular values: the nearest rotation (R) is unique
+    np.testing.assert_allclose(jq.to_matrix(jq.from_matrix(jnp.asarray(F))), _nearest_rotation(F), atol=1e-12)
+
+
+def test_from_axis_angle_with_a_zero_axis_raises(dtype):
+    """A zero axis defines no rotation: ValueError eagerly (it used to return [0.8776, nan, nan, nan]); under
+    jit the result is NaN in all four components, as documented, so it cannot pass for a rotation."""
+    with pytest.raises(ValueError, match="axis"):
+        quat.from_axis_angle(jnp.zeros(3, dtype), 1.0)
+    with pytest.raises(ValueError, match="axis"):
+        quat.from_axis_angle(jnp.array([[1.0, 0, 0], [0, 0, 0]], dtype), jnp.array([0.5, 0.5], dtype))
+    out = np.asarray(jq.from_axis_angle(jnp.zeros(3, dtype), 1.0))
+    assert np.all(np.isnan(out))
+    # a tiny but nonzero axis is fine (it is normalised without squaring underflow)
+    tiny = jnp.asarray([0.0, 0.0, 1e-30 if dtype == jnp.float32 else 1e-300], dtype)
+    np.testing.assert_allclose(jq.from_axis_angle(tiny, 1.0), [np.cos(0.5), 0, 0, np.sin(0.5)], atol=1e-6)

@@ -4,21 +4,18 @@ Each is a plausible mistake, and each must make its own exercise's tests cell fa
 """
 
 MUTANTS = {
-    # Counts the extra turns in space on the sphere S³: φ = θ + 2kπ forgets the double cover, so
-    # the path makes 2k extra turns and, for odd k, ends on B instead of -B.
-    "iii-1-weights-solution": '''
-def spin_weights(theta, alpha, k):
-    """Weights (w_A, w_B) of spin-slerp: Slerp(A, B, k; alpha) = w_A A + w_B B.
-
-    theta: angle between A and B on S³ (0 < theta <= π/2, B on A's hemisphere); alpha: interpolation
-    parameter; both array-like, broadcasting together; k: integer number of extra spins.
-    Returns two jax arrays of the broadcast shape.
-    """
+    # Reads k off the angular *speed* alone: right for k >= 0, where |φ| = θ + kπ, but for k < 0 the
+    # speed is |k|π - θ and the sign (the sense of rotation about the spin axis) is lost.
+    "iii-1-spins-solution": '''
+def infer_spins(A, B, omega):
+    """Number k of extra spins of the spin-slerp from A to B (quaternions (4,)) whose world-frame
+    angular velocity (3,) is omega (radians per unit of t, a few per cent of noise). Returns an int."""
     ### BEGIN SOLUTION
-    theta, alpha = jnp.asarray(theta), jnp.asarray(alpha)
-    phi = theta + 2 * k * jnp.pi
-    s = jnp.sin(theta)
-    return jnp.sin(theta - alpha * phi) / s, jnp.sin(alpha * phi) / s
+    A, B, omega = (np.asarray(x, dtype=float) for x in (A, B, omega))
+    A, B = A / np.linalg.norm(A), B / np.linalg.norm(B)
+    theta = np.arccos(abs(A @ B))
+    speed = 0.5 * np.linalg.norm(omega)  # |φ|
+    return int(np.round((speed - theta) / np.pi))
     ### END SOLUTION
 ''',
     # Restarts every segment at its stored key: the right rotations, but the quaternion curve
