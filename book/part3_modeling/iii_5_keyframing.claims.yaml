@@ -8,11 +8,15 @@ claims:
   - id: iii-5-entrywise-unnatural
     page: 121
     source: gem
-    claim: Simple interpolation of the transformations between samples can give unnatural motion.
+    claim: >-
+      Simple (linear) interpolation of the unmatrix parameters between samples can give unnatural motion.
+      (The gem says nothing about blending matrix entries; the chapter's opening example of that is its own
+      motivation.)
     status: confirmed
     tests:
-      - tests/transform/test_keyframe.py::test_matrix_entry_lerp_fails_where_decomposition_does_not
-    section: The idea
+      - tests/transform/test_keyframe.py::test_log_scale_midpoint_claim
+      - tests/transform/test_keyframe.py::test_zero_mark_problem_and_the_relative_recipe
+    section: The gem's claims, checked
   - id: iii-5-log-scale
     page: 121
     source: gem
@@ -75,19 +79,23 @@ claims:
     page: 123
     source: gem
     claim: The perspective parameters of a key are interpolated linearly, like the scale, shear and rotation.
-    status: confirmed
+    status: not-checkable
+    why: >-
+      The other half of the same "experience has shown" sentence: a judgement, not a fact. The chapter
+      implements it (perspective keys through III.2's decomposition, the perspective part blended linearly)
+      and tests that the keys come back at their times.
     tests:
       - tests/transform/test_keyframe.py::test_perspective_keys
     section: "Beyond the gem: smooth rotation, one speed, perspective keys"
   - id: iii-5-cardinal-constant-speed
     page: 123
     source: gem
-    claim: For constant speed the motion must be cut into pieces of equal length in space; a spline such as a Cardinal spline should be used.
-    status: corrected
-    correction: >-
-      A cardinal spline has the right shape but not equal distances in equal times: on the chapter's track its
-      speed varies by a factor of up to 1.94 inside a segment. It must be reparameterised by arc length, as the
-      chapter does (per segment, keeping the key times, or along the whole track at one speed).
+    claim: >-
+      For constant speed the motion must be cut into pieces of equal length in space, so the translation's
+      spline must allow even subdivision along its length; a Cardinal spline should be used. (It does allow
+      it, once reparameterised by arc length: its own parameter does not give equal distances in equal
+      times, as the chapter's speed plot shows.)
+    status: confirmed
     tests:
       - tests/transform/test_keyframe.py::test_constant_speed_gives_equal_distances
       - tests/transform/test_keyframe.py::test_constant_speed_speed_is_constant
