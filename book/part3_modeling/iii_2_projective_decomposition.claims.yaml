@@ -184,21 +184,50 @@ claims:
     section: "Fourth decomposition: affine, then perspective"
 
   - id: iii-2-standard-case
-    page: 106-107
+    page: 106
     source: gem
     claim: >-
-      In the standard case a projective transformation decomposes into a nonsingular affine transformation
-      followed by a perspective projection.
-    status: corrected
-    correction: >-
-      Only when L is nonsingular, which the text assumes and does not get around: a perspective onto the
-      plane $\nu\cdot p = c$ has $\det L = (c - \nu\cdot e)^2 c$, so every projection onto a plane through the
-      origin (the ground shadow onto $z = 0$ included) is excluded, and an eye very far from its plane or very
-      near it makes $L$ ill-conditioned ($\operatorname{cond}(L) \ge \max(|k/c|, |c/k|)$, $k = c - \nu\cdot e$).
-      Also left implicit: $\det M = \det L \cdot d^*$, with which the fourth decomposition is the second with
-      $d^* = 0$ and the "eigenvector" of the third is $E = (-L^{-1}t, 1)$.
+      In the standard case (the fourth decomposition: $\det M = 0$, $\det L \ne 0$) a projective
+      transformation decomposes into a nonsingular affine transformation followed by a perspective projection.
+      Checked, with the scope made explicit: the hypothesis $\det L \ne 0$ fails for every projection onto a
+      plane through the origin ($\det L = (c - \nu\cdot e)^2 c$ for the plane $\nu\cdot p = c$), the ground
+      shadow onto $z = 0$ included, but a translation of the output restores it: with $T_v M = R'A'$
+      ($v = (0, 0, 1)$), $M = (T_{-v}R'T_v)(T_{-v}A')$, a nonsingular affine map followed by the perspective
+      from $A'(E) - v$ onto $z = 0$. An eye very far from its plane or very near it makes $L$ ill-conditioned
+      ($\operatorname{cond}(L) \ge \max(|k/c|, |c/k|)$, $k = c - \nu\cdot e$) and is refused by default.
+      Left implicit by the text: $\det M = \det L \cdot d^*$, with which the fourth decomposition is the
+      second with $d^* = 0$ and the "eigenvector" of the third is $E = (-L^{-1}t, 1)$.
+    status: confirmed
     tests:
+      - tests/transform/test_projective_decomposition.py::test_plane_through_the_origin_after_a_translation
       - tests/transform/test_projective_decomposition.py::test_perspective_onto_a_plane_through_the_origin_has_singular_l
       - tests/transform/test_projective_decomposition.py::test_refusals_of_the_perspective_decompositions
       - tests/transform/test_projective_decomposition.py::test_affine_then_projective_reconstructs
+    section: The gem's claims, checked
+
+  - id: iii-2-three-scales-two-shears
+    page: 106
+    source: gem
+    claim: >-
+      By GG III.3 the affine factor is the product of three scales, two shears, one rotation and one
+      translation. (The module's affine factorisation reports three shear coefficients, $xy$, $xz$, $yz$, in
+      local axes; they are GG III.3's two shears $h_1$, $h_2$ along general directions, $L = h_2 h_1 R\,
+      \operatorname{diag}(s)$.)
+    status: confirmed
+    tests:
+      - tests/transform/test_projective_decomposition.py::test_affine_factor_is_three_scales_two_shears_one_rotation_one_translation
+    section: The code
+
+  - id: iii-2-not-unique
+    page: 107
+    source: gem
+    claim: >-
+      The decomposition of a singular projective transformation is not unique. Shown by the plane of the
+      perspective factor: every plane $n\cdot p + d = s$, $s \ne 0$, gives other factors with the same
+      product (the eye is determined, the plane and the affine factor are not), besides the non-uniqueness
+      of the affine factorisation that the text names.
+    status: confirmed
+    tests:
+      - tests/transform/test_projective_decomposition.py::test_perspective_factorisation_is_not_unique
+      - tests/transform/test_projective_decomposition.py::test_the_plane_of_the_perspective_factor
     section: The gem's claims, checked

@@ -65,6 +65,23 @@ def _T(X):
     return jnp.swapaxes(X, -1, -2)
 
 
+def _norm(x, axis=-1):
+    """Euclidean norm along ``axis``, scaled by ``max |x|`` so that it neither overflows nor underflows
+    (``|x|²`` does for ``|x|`` beyond about 1e154 or below 1e-154), with gradient 0 instead of NaN at ``x = 0``."""
+    m = jax.lax.stop_gradient(jnp.max(jnp.abs(x), axis=axis, keepdims=True))
+    m = jnp.where(m > 0, m, jnp.ones_like(m))
+    return jnp.squeeze(m, axis) * safe_norm(x / m, axis=axis)
+
+
+def _np_norm(x, axis=-1):
+    """NumPy twin of :func:`_norm` for the eager checks (``axis`` an int or a tuple of ints)."""
+    x = np.asarray(x)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        m = np.max(np.abs(x), axis=axis, keepdims=True)
+        m = np.where(m > 0, m, 1.0)
+        return np.squeeze(m, axis) * np.linalg.norm(x / m, axis=axis)
+
+
 def split_blocks(M) -> tuple[jax.Array, jax.Array, jax.Array, jax.Array]:
     """``(L (..., 3, 3), t (..., 3), n (..., 3), d (...))`` of a column-vector ``M = [[L, t], [nᵀ, d]]``."""
     M = _matrix(M)
@@ -206,6 +223,7 @@ class ProjectiveFactors(NamedTuple):
         ``d* = d - t · Ω``; ``det M = det L · d*``.
     residual : (...)
         ``|Lᵀ Ω - n|``: zero when ``n`` lies in the image of ``Lᵀ`` (always, for nonsingular ``L``).
+        Computed without overflow or underflow, with gradient 0 (not NaN) where it is 0.
 
     The pure projective map fixes the plane ``Ω · q = 1 - d*`` pointwise, sends the plane
     ``Ω · q = -d*`` to infinity and the plane at infinity onto ``Ω · q = 1``.
@@ -228,7 +246,7 @@ def _affine_projective_rowvec(Mrow, rcond):
         omega = jnp.linalg.solve(L, N[..., :, None])[..., 0]
     else:
         omega = jnp.einsum("...ij,...j->...i", jnp.linalg.pinv(L, rtol=rcond), N)
-    res = jnp.linalg.norm(jnp.einsum("...ij,...j->...i", L, omega) - N, axis=-1)
+    res = _norm(jnp.einsum("...ij,...j->...i", L, omega) - N, axis=-1)
     d_star = d - jnp.sum(T * omega, axis=-1)
     z = jnp.zeros_like(N)
     A = jnp.concatenate([jnp.concatenate([L, z[..., :, None]], -1), jnp.concatenate([T, jnp.ones_like(d)[..., None]], -1)[..., None, :]], -2)
@@ -319,8 +337,8 @@ def affine_then_projective(M, *, rcond=None, rtol=None) -> ProjectiveFactors:
     if is_concrete(M):
         Mn = np.asarray(M)
         Ln, n = Mn[..., :3, :3], Mn[..., 3, :3]
-        scale = np.linalg.norm(n, axis=-1) + np.linalg.norm(Ln, axis=(-2, -1)) * np.linalg.norm(np.asarray(omega), axis=-1)
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid="ignore", over="ignore"):
+            scale = _np_norm(n) + _np_norm(Ln, axis=(-2, -1)) * _np_norm(np.asarray(omega))
             bad = np.isfinite(Mn).all((-2, -1)) & ~(np.asarray(res) <= _tol(Mn, rtol) * scale)
         if np.any(bad):
             raise ValueError(
@@ -397,9 +415,20 @@ def _eye_and_plane(M, rtol):
                 "error of about cond(L) eps (a plane through or near the origin, an eye very far away or "
                 "very near its plane); pass a smaller rtol to accept it"
             )
-        scale = np.abs(Mn[..., 3, 3]) + np.abs(np.sum(Mn[..., :3, 3] * np.asarray(omega), axis=-1))
-        with np.errstate(invalid="ignore"):
-            bad = finite & ~(np.abs(np.asarray(d_star)) <= tol * np.maximum(scale, np.finfo(Mn.dtype).tiny))
+        if np.any(finite & ~np.any(Mn[..., 3, :] != 0, axis=-1)):
+            raise ValueError(
+                "the last row (n, d) of M is zero: M sends every point to infinity (the perspective would be onto "
+                "the plane at infinity), so it has no perspective factor onto a finite plane"
+            )
+        tn, on = Mn[..., :3, 3], np.asarray(omega, Mn.dtype)
+        with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+            if rtol is None:  # rounding level: d* = d - t . Omega, with Omega = L^-T n good to about cond(L) eps
+                cond_l = np.where(finite, sv[..., 0] / np.where(sv[..., -1] > 0, sv[..., -1], 1.0), 1.0)
+                scale = np.abs(Mn[..., 3, 3]) + _np_norm(tn) * _np_norm(on)
+                limit = _D_STAR_ULPS * np.finfo(Mn.dtype).eps * cond_l * scale
+            else:
+                limit = tol * (np.abs(Mn[..., 3, 3]) + np.abs(np.sum(tn * on, axis=-1)))
+            bad = finite & ~(np.abs(np.asarray(d_star)) <= np.maximum(limit, np.finfo(Mn.dtype).tiny))
         if np.any(bad):
             raise ValueError(
                 "M is not singular (d* = d - t.L^-T n != 0, and det M = det L * d*): it has no perspective "
@@ -408,14 +437,17 @@ def _eye_and_plane(M, rtol):
     return L, t, n, d, e, omega, d_star
 
 
+_D_STAR_ULPS = 8  # the default singularity test: |d*| <= 8 eps cond(L) (|d| + |t| |Omega|)
+
+
 def _default_scale(L, n, d):
     """``sign(det L) |(n, d)|`` (1 where ``(n, d) = 0``): the default plane ``n · p + d = s``.
 
     It is odd in ``M``, ``s(kM) = k s(M)``, so the factors of ``kM`` are those of ``M`` for every ``k != 0``,
     and ``det(L / s) > 0``: the affine factor preserves orientation.
     """
-    s = safe_norm(jnp.concatenate([n, d[..., None]], axis=-1), axis=-1)
-    sign = jnp.where(jnp.linalg.det(L) < 0, -1.0, 1.0).astype(L.dtype)
+    s = _norm(jnp.concatenate([n, d[..., None]], axis=-1), axis=-1)  # scaled: no overflow at |M| ~ 1e300
+    sign = jnp.where(jnp.linalg.slogdet(L)[0] < 0, -1.0, 1.0).astype(L.dtype)  # det L itself over/underflows at |L| ~ 1e±103
     return jnp.where(s > 0, sign * s, jnp.ones_like(s))
 
 
@@ -452,7 +484,12 @@ def perspective_then_affine(M, *, rtol=None, scale=None) -> PerspectiveFactors:
         A singular column-vector projective matrix ``[[L, t], [nᵀ, d]]`` with ``L`` nonsingular.
     rtol : float, optional
         Outside ``jit``, ``ValueError`` unless ``σ_min(L) > rtol σ_max(L)`` (i.e. ``cond(L) < 1/rtol``)
-        and ``|d*| <= rtol (|d| + |t · Ω|)``. Default ``sqrt(eps)``.
+        and ``|d*| <= rtol (|d| + |t · Ω|)``. Default: ``sqrt(eps)`` for the condition number, and for
+        ``d*`` the rounding-level test ``|d*| <= 8 eps cond(L) (|d| + |t| |Ω|)`` (``d*`` is computed to
+        about ``eps cond(L) (|d| + |t| |Ω|)``; a fixed ``sqrt(eps)`` would accept, in float32, a matrix
+        whose ``d*`` is 1e-4 of its size, with factors off by as much). A ``ValueError`` also when the
+        last row ``(n, d)`` is zero: such an ``M`` sends every point to infinity and has no perspective
+        factor onto a finite plane (under ``jit`` it comes back with ``plane_normal = 0``).
     scale : float or array (...), optional
         ``s``: the plane of the perspective is ``S: n · p + d = s``, on which ``M`` acts as the affine
         factor ``[[L, t], [0, s]]``, i.e. ``[[L/s, t/s], [0, 1]]``. ``scale=1`` is the gem's plane
@@ -472,7 +509,10 @@ def perspective_then_affine(M, *, rtol=None, scale=None) -> PerspectiveFactors:
     ``M``: for ``k M`` the perspective factor holds entries of size ``k`` beside entries of size 1, and
     the product loses about ``log10 k`` digits (``1e12 M`` is rebuilt with a relative error near 1e-4).
     With ``s = sign(det L) |(n, d)|`` the factors of ``k M`` (any ``k != 0``) are those of ``M`` with the
-    perspective multiplied by ``k``, and the product is accurate to about ``cond(L) · eps`` at every scale. The
+    perspective multiplied by ``k``, and the product is accurate to about ``cond(L) · eps`` at every scale
+    that float64 holds, ``|M|`` from 1e-300 to 1e300: ``|(n, d)|`` is computed scaled by ``max |(n, d)|``
+    (squaring the entries would overflow beyond about 1e154 and underflow below 1e-154), and the sign of
+    ``det L`` is taken from ``slogdet``. The
     planes ``n · p = c`` are all parallel, and the central projection from ``E`` between two of them is a
     homothety, so the choice of ``s`` moves only that homothety from one factor to the other.
 

@@ -493,8 +493,14 @@ def test_decomposition_4_equals_decomposition_2_when_singular(x64):
 
 def test_tolerance_contract_for_nearly_singular_matrices(x64):
     M = make_singular(random_projective(11, 1))[0]
-    M[3, 3] += 1e-11  # d* = 1e-11: singular to the default tolerance sqrt(eps) ~ 1.5e-8
-    g = to_np(pd.perspective_then_affine(M))
+    M0 = M.copy()
+    M[3, 3] += 1e-15  # d* at rounding level: singular to the default test |d*| <= 8 eps cond(L) (|d| + |t| |Omega|)
+    pd.perspective_then_affine(M)
+    M = M0.copy()
+    M[3, 3] += 1e-11  # d* = 1e-11: refused by default, singular to an explicit rtol = 1e-8 (|d*| <= rtol (|d| + |t . Omega|))
+    with pytest.raises(ValueError, match="not singular"):
+        pd.perspective_then_affine(M)
+    g = to_np(pd.perspective_then_affine(M, rtol=1e-8))
     np.testing.assert_allclose(g.affine @ g.perspective, M, atol=1e-10)
     assert abs(g.d_star - 1e-11) < 1e-13
     with pytest.raises(ValueError, match="not singular"):
@@ -755,3 +761,118 @@ def test_camera_rq_gradients(x64):
     P = jnp.asarray(0.8 * K @ np.c_[R, t])
     check_grads(lambda P: tuple(jax.jit(pd.camera_rq)(P)), (P,), order=1, modes=("fwd", "rev"), atol=1e-6, rtol=1e-6)
     check_grads(lambda P: tuple(jax.jit(pd.camera_rq)(P)), (jnp.asarray(np.c_[np.eye(3), np.zeros(3)]),), order=1, modes=("fwd", "rev"), atol=1e-6, rtol=1e-6)
+
+
+# ---------------------------------------------------------------------------------------------
+# review of III.2 (B+): extreme scales, the residual's gradient, the zero last row, the float32 singularity test
+
+
+@pytest.mark.parametrize("k", [1e-300, 1e-200, 1e-160, 1e160, 1e200, 1e300, -1e300])
+def test_perspective_decompositions_at_extreme_scales(x64, k):
+    """|M| near the ends of float64 (the default plane scale |(n, d)| once squared its entries): same factors as for M."""
+    M0 = np.asarray(pd.perspective_matrix(np.array([2.0, 1.0, 6.0]), np.array([0.0, 0.0, 1.0]), -1.0))
+    ref3, ref4 = to_np(pd.perspective_then_affine(M0)), to_np(pd.affine_then_perspective(M0))
+    M = k * M0
+    g3, g4 = to_np(pd.perspective_then_affine(M)), to_np(pd.affine_then_perspective(M))
+    for g in (g3, g4):
+        assert all(np.all(np.isfinite(x)) for x in g), k
+    assert np.max(np.abs(g3.affine @ g3.perspective - M)) <= 1e-14 * np.max(np.abs(M)), k
+    assert np.max(np.abs(g4.perspective @ g4.affine - M)) <= 1e-14 * np.max(np.abs(M)), k
+    np.testing.assert_allclose(g3.eye, ref3.eye, rtol=1e-13)
+    np.testing.assert_allclose(g3.affine, ref3.affine, rtol=1e-13, atol=1e-14)
+    np.testing.assert_allclose(g4.affine, ref4.affine, rtol=1e-13, atol=1e-14)
+    np.testing.assert_allclose(g3.perspective / k, ref3.perspective, rtol=1e-13, atol=1e-14)
+    np.testing.assert_allclose(g3.plane_offset / k, ref3.plane_offset, rtol=1e-13)
+    f = to_np(pd.affine_then_projective(M))  # decomposition 2: the residual test must not overflow or underflow either
+    np.testing.assert_allclose(f.omega, to_np(pd.affine_then_projective(M0)).omega, rtol=1e-13, atol=1e-15)
+    assert np.isfinite(f.residual) and f.residual <= 1e-14 * np.max(np.abs(M))
+
+
+def test_residual_gradient_is_finite_at_nonsingular_l(x64):
+    """The residual |Lᵀ Ω - n| is 0 for every nonsingular L: its gradient there is 0, not NaN (norm of a zero vector)."""
+    for M in (jnp.eye(4), jnp.asarray(random_projective(31, 1)[0])):
+        g = jax.grad(lambda m: pd.affine_then_projective(m).residual)(M)
+        assert np.all(np.isfinite(np.asarray(g)))
+        np.testing.assert_allclose(np.asarray(g), 0.0, atol=1e-12)
+    g = jax.grad(lambda m: pd.affine_then_projective(m, rcond=1e-12).residual)(jnp.eye(4))
+    assert np.all(np.isfinite(np.asarray(g)))
+
+
+def test_zero_last_row_is_refused(x64):
+    """M = diag(1, 1, 1, 0) sends every point to infinity: no perspective factor onto a finite plane, refused eagerly."""
+    for fn in (pd.perspective_then_affine, pd.affine_then_perspective):
+        with pytest.raises(ValueError, match="last row"):
+            fn(np.diag([1.0, 1.0, 1.0, 0.0]))
+        with pytest.raises(ValueError, match="last row"):
+            fn(np.stack([make_singular(random_projective(32, 1))[0], np.diag([2.0, 1.0, 1.0, 0.0])]))
+
+
+def test_float32_singularity_test_is_tight():
+    """float32: a d* off by 1e-4 (relative) is not singular and is refused; a singular matrix rounded to float32 is accepted."""
+    S = np.asarray(pd.perspective_matrix(np.array([2.0, 1.0, 6.0]), np.array([0.0, 0.0, 1.0]), -1.0), dtype=np.float64) / -7.0
+    model = np.asarray(ad.compose_affine(jnp.array([1.0, 1.5, 0.8]), jnp.array([0.2, 0.0, 0.0]),
+                                         jnp.array([0.95, 0.1, 0.05, 0.3]), jnp.array([0.5, -0.5, 0.5])), dtype=np.float64)
+    M64 = S @ model
+    singular = [M64] + list(make_singular(random_projective(33, 10)))
+    for M in singular:
+        for fn in (pd.perspective_then_affine, pd.affine_then_perspective):
+            g = fn(jnp.asarray(M, jnp.float32))  # the float32 rounding of a singular matrix: accepted
+            assert g.eye.dtype == jnp.float32
+    for M in [M for M in singular if np.linalg.cond(M[:3, :3]) < 15][:6]:  # the shadow (cond 14) and five random ones
+        Mx = M.copy()
+        Mx[3, 3] += 1e-4 * np.max(np.abs(M))
+        for fn in (pd.perspective_then_affine, pd.affine_then_perspective):
+            with pytest.raises(ValueError, match="not singular"):
+                fn(jnp.asarray(Mx, jnp.float32))
+
+
+def test_plane_through_the_origin_after_a_translation(x64):
+    """GG III.2 pp. 106-107 "the standard case": a shadow onto z = 0 has singular L, but T_v M (v = (0, 0, 1)) does not;
+    its fourth decomposition R' A' gives M = (T_-v R' T_v)(T_-v A'): a perspective from A'(E) - v onto z = 0 after an affine map."""
+    model = np.asarray(ad.compose_affine(jnp.array([1.0, 1.5, 0.8]), jnp.array([0.2, 0.0, 0.0]),
+                                         jnp.array([0.95, 0.1, 0.05, 0.3]), jnp.array([0.5, -0.5, 0.5])))
+    M = np.asarray(pd.perspective_matrix(np.array([2.0, 1.0, 6.0]), np.array([0.0, 0.0, 1.0]), 0.0)) @ model
+    with pytest.raises(ValueError, match="nonsingular"):
+        pd.affine_then_perspective(M)
+    v = np.array([0.0, 0.0, 1.0])
+    T = lambda w: np.asarray(pd.assemble(np.eye(3), w, np.zeros(3), 1.0))  # noqa: E731
+    g = to_np(pd.affine_then_perspective(T(v) @ M))
+    R = np.asarray(pd.perspective_matrix(g.eye - v, g.plane_normal, g.plane_offset - g.plane_normal @ v))
+    A = T(-v) @ g.affine
+    assert rel_err(R @ A, M) < 1e-14
+    np.testing.assert_allclose(R, T(-v) @ g.perspective @ T(v), atol=1e-14)
+    np.testing.assert_allclose(A[3], [0, 0, 0, 1], atol=0)  # affine and nonsingular
+    assert abs(np.linalg.det(A)) > 0.1
+    np.testing.assert_allclose(g.eye - v, [0.0, 0.0, -1.0], atol=1e-14)
+    nrm = g.plane_normal / np.linalg.norm(g.plane_normal)
+    np.testing.assert_allclose(np.abs(nrm), [0, 0, 1], atol=1e-14)  # the plane z = 0
+    assert abs(g.plane_offset - g.plane_normal @ v) < 1e-14
+    z = np.asarray(pd.apply_projective(M, np.random.default_rng(34).normal(size=(10, 3))))[:, 2]
+    np.testing.assert_allclose(z, 0.0, atol=1e-12)
+
+
+def test_affine_factor_is_three_scales_two_shears_one_rotation_one_translation(x64):
+    """p. 106: by GG III.3 the affine factor is three scales, two shears (Goldman's h1, h2), one rotation, one translation."""
+    M = make_singular(random_projective(35, 1))[0]
+    g = to_np(pd.affine_then_perspective(M))
+    L, t = g.affine[:3, :3], g.affine[:3, 3]
+    f = ad.decompose_linear(L)
+    assert np.asarray(f.scale).shape == (3,)
+    rebuilt = np.asarray(f.h2) @ np.asarray(f.h1) @ np.asarray(f.rotation) @ np.diag(np.asarray(f.scale))
+    np.testing.assert_allclose(rebuilt, L, atol=1e-13)
+    for h in (np.asarray(f.h1), np.asarray(f.h2)):  # each a shear: unipotent, I + a rank-one nilpotent
+        np.testing.assert_allclose(np.linalg.det(h), 1.0, atol=1e-12)
+        assert np.linalg.matrix_rank(h - np.eye(3), tol=1e-12) <= 1
+        np.testing.assert_allclose((h - np.eye(3)) @ (h - np.eye(3)), 0.0, atol=1e-12)
+    fa = ad.decompose_affine(g.affine)  # and with the translation: the whole affine factor
+    np.testing.assert_allclose(np.asarray(ad.compose_affine(fa.scale, fa.shear, fa.quaternion, t)), g.affine, atol=1e-13)
+
+
+def test_perspective_factorisation_is_not_unique(x64):
+    """p. 107: the decomposition is not unique: every plane scale s gives other factors with the same product."""
+    M = make_singular(random_projective(36, 1))[0]
+    fs = [to_np(pd.perspective_then_affine(M, scale=s)) for s in (None, 1.0, -2.0)]
+    for g in fs:
+        assert rel_err(g.affine @ g.perspective, M) < 1e-13
+    assert rel_err(fs[0].affine, fs[1].affine) > 1e-3 and rel_err(fs[1].affine, fs[2].affine) > 1e-3
+    np.testing.assert_allclose(fs[0].eye, fs[1].eye, rtol=1e-12)  # the eye is determined; the plane and A are not
