@@ -20,8 +20,8 @@ NBVAL := --nbval --nbval-current-env --nbval-sanitize-with nbval_sanitize.cfg --
 # Another XLA CPU code path (no AVX, hence other SIMD widths and no FMA contraction): float32 results round
 # differently there, so a stored output that prints rounding noise fails under it (CONTRIBUTING.md, "outputs").
 ALT_XLA_FLAGS := --xla_cpu_max_isa=SSE4_2
-# Both cores; pytest-xdist sends whole files to one worker, so that a file's JAX compilations are shared.
-XDIST ?= -n 2 --dist loadfile
+# Both cores; pytest-xdist sends whole files (and all the coursework tests) to one worker (conftest.py).
+XDIST ?= -n 2 --dist loadgroup
 
 help:
 	@echo "make test   - run every test (unit tests, benchmarks at tiny size, nbval over every notebook)"
@@ -93,12 +93,13 @@ clean:
 	rm -rf _build .pytest_cache
 
 # Coursework (book/instructors.md): student versions of chapters, and grading of students' notebooks.
-#   make assignments [CHAPTERS="iii_6 iii_8"]             -> assignments/<id>/<notebook>.ipynb (all chapters by default)
-#   make grade SUBMISSIONS=dir [CHAPTERS=…] [TIMEOUT=60] [JOBS=1] -> grading/reports/{grades.csv,totals.csv,summary.md}
+#   make assignments [CHAPTERS="iii_6 iii_8"] [TESTS=private/]  -> assignments/<id>/<notebook>.ipynb (all chapters by default)
+#   make grade SUBMISSIONS=dir [CHAPTERS=…] [ROSTER=roster.csv] [CONFIG=course.yml] [TESTS=private/] [TIMEOUT=60] [JOBS=1]
+#     -> grading/reports/{grades,totals,lms}.csv, summary.md, similarity.md; grading/feedback/<student>/<chapter>.md
 .PHONY: assignments grade
 
 assignments: $(STAMP)
-	$(BIN)/python -m coursework release $(CHAPTERS)
+	$(BIN)/python -m coursework release $(CHAPTERS) $(if $(TESTS),--tests "$(TESTS)")
 
 grade: $(STAMP)
-	$(BIN)/python -m coursework grade "$(SUBMISSIONS)" $(CHAPTERS) $(if $(TIMEOUT),--timeout $(TIMEOUT)) $(if $(JOBS),--jobs $(JOBS))
+	$(BIN)/python -m coursework grade "$(SUBMISSIONS)" $(CHAPTERS) $(if $(TIMEOUT),--timeout $(TIMEOUT)) $(if $(JOBS),--jobs $(JOBS)) $(if $(ROSTER),--roster "$(ROSTER)") $(if $(CONFIG),--config "$(CONFIG)") $(if $(TESTS),--tests "$(TESTS)")

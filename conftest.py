@@ -17,3 +17,13 @@ pytest_plugins = ["booktools.pytest_plugin"]
 # The coursework fixtures are students' notebooks for the grader (some of them hostile), not pages of the book:
 # nbval must not run them.
 collect_ignore_glob = ["tests/coursework/fixtures/*.ipynb"]
+
+
+def pytest_collection_modifyitems(config, items):
+    """With ``pytest -n 2 --dist loadgroup`` (make test), a worker takes whole files, so that a file's JAX
+    compilations are shared; the coursework tests share one session of grading, so they go to one worker."""
+    import pytest
+
+    for item in items:
+        path = item.nodeid.split("::", 1)[0]
+        item.add_marker(pytest.mark.xdist_group("coursework" if path.startswith("tests/coursework/") else path))

@@ -2,7 +2,8 @@
 
 ``python -m coursework release [CHAPTER ...]`` (``make assignments``) writes a student version of each chapter to
 ``assignments/<id>/``; ``python -m coursework grade SUBMISSIONS [CHAPTER ...]`` (``make grade``) grades a
-directory of students' notebooks into ``grading/reports/``. The book page *For instructors*
+directory of students' notebooks into ``grading/reports/``, each exercise in a process of its own
+(``coursework.judge``, ``coursework.runner``). The book page *For instructors*
 (``book/instructors.md``) is the user's guide; ``coursework/notebook.py`` documents the exercise markup.
 """
 

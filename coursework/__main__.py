@@ -24,7 +24,7 @@ def cmd_release(args) -> int:
     if not chapters:
         sys.exit("coursework: no chapter notebooks under book/ yet")
     try:
-        paths = release.release(chapters, out=args.out, course_dir=args.course_dir)
+        paths = release.release(chapters, out=args.out, course_dir=args.course_dir, tests_dir=args.tests or None)
     except release.MarkupError as exc:
         print(f"\nSome chapters were not released; fix their exercise markup:\n{exc}", file=sys.stderr)
         return 1
@@ -47,12 +47,18 @@ def cmd_grade(args) -> int:
     problems = {cid: errs for cid, errs in ((c.id, notebook.read(c.path).errors) for c in chapters) if errs}
     if problems:
         sys.exit("coursework: broken exercise markup in " + ", ".join(problems) + " (python -m coursework check)")
-    report = grade.grade(
-        sub, chapters, course_dir=args.course_dir, timeout=args.timeout, full=args.full, jobs=args.jobs
-    )
+    try:
+        report = grade.grade(
+            sub, chapters, course_dir=args.course_dir, timeout=args.timeout, full=args.full, jobs=args.jobs,
+            roster=args.roster or None, config=args.config or None, tests_dir=args.tests or None,
+        )
+    except (ValueError, FileNotFoundError, grade.LibraryChanged) as exc:
+        sys.exit(f"coursework: {exc}")
     print()
     print(grade.summary(report))
-    print(f"Reports: {report.reports_dir}/grades.csv, totals.csv, summary.md; gradebook: {args.course_dir}/gradebook.db")
+    d = report.reports_dir
+    print(f"Reports: {d}/grades.csv, totals.csv, lms.csv, summary.md, similarity.md; feedback: {args.course_dir}/feedback/; "
+          f"gradebook: {args.course_dir}/gradebook.db")
     return 0
 
 
@@ -100,6 +106,7 @@ def main(argv=None) -> int:
     r.add_argument("chapters", nargs="*", help="chapter ids (iii_6), numbers (III.6) or notebook paths; default all")
     r.add_argument("--out", type=pathlib.Path, default=notebook.ROOT / "assignments")
     r.add_argument("--course-dir", type=pathlib.Path, default=course.DEFAULT_COURSE_DIR)
+    r.add_argument("--tests", default="", help="a folder of private tests cells, <grade id>.py (make assignments TESTS=dir)")
     r.set_defaults(func=cmd_release)
 
     g = sub.add_parser("grade", help="grade a directory of submissions (make grade SUBMISSIONS=dir)")
@@ -107,8 +114,11 @@ def main(argv=None) -> int:
     g.add_argument("chapters", nargs="*", help="chapters to grade; default every chapter found in the submissions")
     g.add_argument("--course-dir", type=pathlib.Path, default=course.DEFAULT_COURSE_DIR)
     g.add_argument("--timeout", type=int, default=course.DEFAULT_TIMEOUT, help="time limit per cell, seconds")
-    g.add_argument("--jobs", type=int, default=1, help="submissions graded at once (one kernel each)")
+    g.add_argument("--jobs", type=int, default=1, help="exercises graded at once (one process each)")
     g.add_argument("--full", action="store_true", help="run the whole submitted notebook, not only the graded cells")
+    g.add_argument("--roster", default="", help="CSV: id, name, email, lms_id (every student gets a row)")
+    g.add_argument("--config", default="", help="the course's YAML configuration (default COURSE_DIR/course.yml)")
+    g.add_argument("--tests", default="", help="a folder of private tests cells, <grade id>.py (make grade TESTS=dir)")
     g.set_defaults(func=cmd_grade)
 
     c = sub.add_parser("check", help="check the exercise markup of chapters")

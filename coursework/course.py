@@ -7,11 +7,14 @@ The course directory (``grading/`` by default, git-ignored) is an ordinary nbgra
       gradebook.db              nbgrader's gradebook (cells, students, scores)
       source/<id>/<nb>.ipynb    the chapter notebook as the book has it
       release/<id>/<nb>.ipynb   its student version (copied to assignments/<id>/)
-      submitted/…  autograded/…  feedback/…   nbgrader's usual folders
-      reports/                  grades.csv, totals.csv, summary.md (see coursework.grade)
+      course.yml                the course's settings, written by the instructor (due dates, late penalty, …)
+      autograded/<student>/<id>/<nb>.ipynb   the executed submissions (nbgrader's folder)
+      feedback/<student>/<id>.md             every student's feedback
+      reports/                  grades.csv, totals.csv, lms.csv, summary.md, similarity.md, results.json, runs/
+                                (see coursework.grade)
 
 so that after ``make grade`` an instructor can also use nbgrader directly there (``nbgrader formgrader``,
-``nbgrader generate_feedback <id>``, ``nbgrader export``).
+``nbgrader export``). Grading itself does not use nbgrader's autograder (see :mod:`coursework.judge`).
 """
 
 from __future__ import annotations
@@ -116,6 +119,7 @@ def config(course_dir: pathlib.Path, *, timeout: int = DEFAULT_TIMEOUT, setup_ti
     ]
     c.PrepareStudentVersion.commit = commit()
     c.PrepareStudentVersion.install = install_command()
+    c.PrepareStudentVersion.timeout = int(timeout)
     # autograde: nbgrader's pipeline, with the setup cell allowed a longer time limit
     c.Autograde.autograde_preprocessors = [
         GradingExecute,
@@ -138,8 +142,9 @@ def config(course_dir: pathlib.Path, *, timeout: int = DEFAULT_TIMEOUT, setup_ti
 CONFIG_FILE = '''\
 """nbgrader configuration of this course directory, written by `python -m coursework` (do not edit: rewritten).
 
-It lets nbgrader's own commands (`nbgrader formgrader`, `nbgrader generate_feedback <id>`, `nbgrader export`)
-work here with the same pipeline as `make assignments` and `make grade`.
+It lets nbgrader's own commands (`nbgrader formgrader`, `nbgrader export`) work here with the same pipeline as
+`make assignments`. The course's own settings (due dates, late penalty, roster, feedback, private tests) are read
+from `course.yml` next to this file, not from here: see book/instructors.md, "A real course".
 """
 import sys
 
@@ -192,7 +197,34 @@ def coursedir(course_dir: pathlib.Path, cfg, **attrs):
     return cd
 
 
-def generate(chapter: Chapter, course_dir: pathlib.Path = DEFAULT_COURSE_DIR) -> pathlib.Path:
+def source_bytes(chapter: Chapter, tests_dir: pathlib.Path | None = None) -> bytes:
+    """The chapter notebook as the course grades it: with the tests cells of ``tests_dir`` when given.
+
+    A course keeps its hidden tests private by writing, for a tests cell with grade id ``G``, a file
+    ``tests_dir/G.py`` holding the whole cell (the visible tests, then ``### BEGIN HIDDEN TESTS`` … ``### END
+    HIDDEN TESTS``); ``make assignments TESTS=dir`` and ``make grade TESTS=dir`` use it instead of the book's.
+    """
+    raw = chapter.path.read_bytes()
+    if not tests_dir:
+        return raw
+    import nbformat
+
+    from coursework.notebook import nbgrader_meta
+
+    tests_dir = pathlib.Path(tests_dir)
+    if not tests_dir.is_dir():
+        raise FileNotFoundError(f"no private tests folder {tests_dir}")
+    nb = nbformat.reads(raw.decode("utf-8"), as_version=4)
+    changed = False
+    for cell in nb.cells:
+        meta = nbgrader_meta(cell)
+        if meta.get("grade") and (tests_dir / f"{meta.get('grade_id')}.py").is_file():
+            cell.source = (tests_dir / f"{meta['grade_id']}.py").read_text().rstrip("\n")
+            changed = True
+    return nbformat.writes(nb).encode("utf-8") if changed else raw
+
+
+def generate(chapter: Chapter, course_dir: pathlib.Path = DEFAULT_COURSE_DIR, tests_dir=None) -> pathlib.Path:
     """Run nbgrader ``generate_assignment`` for a chapter; return the released notebook's path.
 
     The chapter notebook is copied to ``source/<id>/`` (replacing what was there), the gradebook learns its
@@ -208,7 +240,7 @@ def generate(chapter: Chapter, course_dir: pathlib.Path = DEFAULT_COURSE_DIR) ->
     if src.exists():
         shutil.rmtree(src)
     src.mkdir(parents=True)
-    shutil.copy2(chapter.path, src / chapter.path.name)
+    (src / chapter.path.name).write_bytes(source_bytes(chapter, tests_dir))
     cfg = config(course_dir)
     app = GenerateAssignment(coursedir=coursedir(course_dir, cfg, assignment_id=chapter.id), config=cfg)
     app.force = True
@@ -222,8 +254,9 @@ def generate(chapter: Chapter, course_dir: pathlib.Path = DEFAULT_COURSE_DIR) ->
     return out
 
 
-def is_current(chapter: Chapter, course_dir: pathlib.Path = DEFAULT_COURSE_DIR) -> bool:
-    """True if the course directory holds this very chapter notebook, its release and a gradebook."""
+def is_current(chapter: Chapter, course_dir: pathlib.Path = DEFAULT_COURSE_DIR, tests_dir=None) -> bool:
+    """True if the course directory holds this very chapter notebook (with the private tests), its release and a
+    gradebook."""
     course_dir = pathlib.Path(course_dir)
     src = course_dir / "source" / chapter.id / chapter.path.name
     rel = course_dir / "release" / chapter.id / chapter.path.name
@@ -231,7 +264,7 @@ def is_current(chapter: Chapter, course_dir: pathlib.Path = DEFAULT_COURSE_DIR) 
         src.is_file()
         and rel.is_file()
         and (course_dir / "gradebook.db").is_file()
-        and src.read_bytes() == chapter.path.read_bytes()
+        and src.read_bytes() == source_bytes(chapter, tests_dir)
         and rel.stat().st_mtime >= src.stat().st_mtime
     )
 

@@ -22,7 +22,9 @@ import dataclasses
 import hashlib
 import pathlib
 import re
+import functools
 import symtable
+import threading
 from typing import Iterable, Iterator
 
 import nbformat
@@ -37,6 +39,20 @@ _ROMAN = {"i": 1, "ii": 2, "iii": 3, "iv": 4, "v": 5, "vi": 6, "vii": 7, "viii":
 
 BEGIN_SOLUTION, END_SOLUTION = "BEGIN SOLUTION", "END SOLUTION"
 BEGIN_HIDDEN, END_HIDDEN = "BEGIN HIDDEN TESTS", "END HIDDEN TESTS"
+
+#: CPython 3.11's parser keeps a recursion counter that is not thread-safe ("AST constructor recursion depth
+#: mismatch" when two threads parse at once); the grader grades in threads, so every parse here holds this lock.
+AST_LOCK = threading.RLock()
+
+
+def _ast_locked(f):
+    @functools.wraps(f)
+    def locked(*args, **kwargs):
+        with AST_LOCK:
+            return f(*args, **kwargs)
+
+    return locked
+
 
 # Names that exist in every IPython kernel without an import.
 _KERNEL_NAMES = frozenset(dir(builtins)) | {"get_ipython", "display", "In", "Out", "exit", "quit", "__file__"}
@@ -272,6 +288,7 @@ class ChapterNotebook:
         return hashlib.sha256(nbformat.writes(self.nb).encode()).hexdigest()
 
 
+@_ast_locked
 def read(path: pathlib.Path | str) -> ChapterNotebook:
     """Read and parse a chapter notebook (see :func:`parse`)."""
     path = pathlib.Path(path)
@@ -283,6 +300,7 @@ def first_code_cell(nb) -> int | None:
     return next((i for i, c in enumerate(nb.cells) if c.cell_type == "code" and c.source.strip()), None)
 
 
+@_ast_locked
 def parse(nb, path: pathlib.Path | str = "<notebook>") -> ChapterNotebook:
     """Parse the exercise markup of a notebook and check it.
 
@@ -498,6 +516,7 @@ def _ends_with_expression(source: str) -> bool:
 # --------------------------------------------------------------------------------------------------
 
 
+@_ast_locked
 def python_source(source: str) -> str:
     """Cell source with IPython syntax (``%magic``, ``!cmd``) turned into plain Python."""
     from IPython.core.inputtransformer2 import TransformerManager
@@ -514,6 +533,7 @@ class Names:
     star: bool = False
 
 
+@_ast_locked
 def names(source: str) -> Names:
     """The top-level names ``source`` defines and the global names it reads (at any depth)."""
     src = python_source(source)

@@ -17,7 +17,7 @@ import re
 from nbgrader.preprocessors import ClearOutput, Execute, NbGraderPreprocessor
 from traitlets import Integer, Unicode
 
-from coursework import notebook, student
+from coursework import myst, notebook, student
 
 
 class PrepareStudentVersion(NbGraderPreprocessor):
@@ -27,6 +27,7 @@ class PrepareStudentVersion(NbGraderPreprocessor):
     install = Unicode("", help="The command that installs the companion package outside the book's environment").tag(
         config=True
     )
+    timeout = Integer(60, help="The per-cell time limit of grading (s), stated in the students' note").tag(config=True)
 
     def preprocess(self, nb, resources):
         name = resources.get("nbgrader", {}).get("notebook", "chapter")
@@ -34,11 +35,17 @@ class PrepareStudentVersion(NbGraderPreprocessor):
         if parsed.errors:
             raise ValueError(f"{name}: the exercise markup is broken:\n  " + "\n  ".join(parsed.errors))
         graded = [(e.number, e.label, parsed.points(e)) for e in parsed.graded]
+        ungraded = {e.label for e in parsed.exercises if not e.graded}
         source_sha = parsed.sha256()
+        eqs = myst.equation_numbers([c.source for c in nb.cells if c.cell_type == "markdown"])
         student.lock_setup_cell(nb)
-        student.strip_book_solutions(nb)
+        student.strip_book_solutions(nb, ungraded)
+        for cell in nb.cells:  # plain Jupyter shows MyST raw: render it
+            if cell.cell_type == "markdown":
+                cell.source = myst.render(cell.source, eqs)
         label, title = _title(nb, name)
-        header = student.student_header(label, title, self.commit, graded, self.install)
+        header = student.student_header(label, title, self.commit, graded, self.install, self.timeout,
+                                        max(300, 4 * self.timeout))
         at = 1 if nb.cells and nb.cells[0].cell_type == "markdown" else 0
         nb.cells.insert(at, _markdown(header))
         m = notebook.CHAPTER_STEM.match(name)

@@ -49,6 +49,7 @@ def release(
     *,
     out: pathlib.Path = DEFAULT_OUT,
     course_dir: pathlib.Path = course.DEFAULT_COURSE_DIR,
+    tests_dir: pathlib.Path | None = None,
     log: Callable[[str], None] = print,
 ) -> list[pathlib.Path]:
     """Write the student version of each chapter to ``out/<id>/<notebook>.ipynb``; return the paths.
@@ -56,7 +57,8 @@ def release(
     Every chapter's markup is checked first; a chapter whose markup is broken is not released, and after the
     others are, :class:`MarkupError` lists its problems. After nbgrader has made a version, it is searched for every line of the chapter's solutions, hidden tests,
     written solutions and graded outputs (:func:`coursework.notebook.leaks`); a version that contains one is
-    deleted and :class:`LeakError` raised.
+    deleted and :class:`LeakError` raised. ``tests_dir``: a course's private tests
+    (:func:`coursework.course.source_bytes`).
     """
     chapters = list(chapters)
     if not chapters:
@@ -68,13 +70,13 @@ def release(
         if ch.id in problems:
             log(f"{ch.id}: NOT released, its exercise markup is broken (see below)")
             continue
-        released = course.generate(ch, course_dir)
+        released = course.generate(ch, course_dir, tests_dir)
         dest = out / ch.id
         if dest.exists():
             shutil.rmtree(dest)
         dest.mkdir(parents=True)
         shutil.copy2(released, dest / released.name)
-        parsed = notebook.read(ch.path)
+        parsed = notebook.read(pathlib.Path(course_dir) / "source" / ch.id / ch.path.name)
         found = notebook.leaks(parsed, released_texts(dest))
         if found:
             shutil.rmtree(dest)

@@ -50,11 +50,20 @@ def exercise_heading(number: int, title: str) -> str:
     return f"### Exercise {number}" + (f": {title}" if title else "")
 
 
-def strip_book_solutions(nb) -> None:
-    """Remove the book's solution markup and written solutions from ``nb`` in place (see the module docstring)."""
+ANSWER_CELL = "**Your answer** (not graded): double-click this cell and write it here."
+
+
+def strip_book_solutions(nb, ungraded: frozenset[str] | set[str] = frozenset()) -> None:
+    """Remove the book's solution markup and written solutions from ``nb`` in place (see the module docstring).
+
+    After the statement of each exercise whose label is in ``ungraded`` a markdown cell is added for the answer.
+    """
+    import nbformat
+
     cells = []
     inside = False
     number = 0
+    label = None
     for cell in nb.cells:
         if cell.cell_type != "markdown":
             if inside and not is_graded_cell(cell):
@@ -62,6 +71,7 @@ def strip_book_solutions(nb) -> None:
             cells.append(cell)
             continue
         kept: list[str] = []
+        answer = False
         for seg in split_markdown(cell.source):
             if isinstance(seg, str):
                 if not inside:
@@ -76,19 +86,23 @@ def strip_book_solutions(nb) -> None:
                 pass
             elif seg.name == "exercise-start":
                 number += 1
+                label = seg.options.get("label")
                 kept.append(exercise_heading(number, seg.arg))
             elif seg.name == "exercise-end":
-                pass
+                answer = answer or label in ungraded
             elif seg.name == "exercise":
                 number += 1
                 kept.append(exercise_heading(number, seg.arg))
                 kept.extend(seg.body)
+                answer = answer or seg.options.get("label") in ungraded
             else:
                 kept.extend(seg.lines)
         text = "\n".join(kept).strip("\n")
         if text.strip():
             cell.source = text
             cells.append(cell)
+        if answer:
+            cells.append(nbformat.v4.new_markdown_cell(ANSWER_CELL))
     if inside:
         raise ValueError("solution-start without solution-end")
     nb.cells = cells
@@ -103,7 +117,10 @@ def clear_graded_outputs(nb) -> None:
             cell.metadata.pop("execution", None)
 
 
-def student_header(chapter_label: str, title: str, commit: str, exercises: list[tuple[int, str, float]], install: str) -> str:
+def student_header(
+    chapter_label: str, title: str, commit: str, exercises: list[tuple[int, str, float]], install: str,
+    timeout: int = 60, setup_timeout: int = 300,
+) -> str:
     """The note at the top of a student version: what to do, how it is graded, how to submit."""
     graded = ", ".join(f"exercise {n} ({_pts(p)})" for n, _, p in exercises)
     total = sum(p for _, _, p in exercises)
@@ -119,8 +136,11 @@ def student_header(chapter_label: str, title: str, commit: str, exercises: list[
             "> * A graded exercise may use only the imports of the first code cell and what you write in the "
             "exercise's own cells (a cell you add next to an exercise counts as its own). Do not rename the "
             "functions, delete the exercise's cells or edit the tests: the tests are restored before grading.",
-            "> * Grading runs every cell with a time limit. An exercise whose tests raise an error, write to "
-            "stderr or run past the limit scores zero; the other exercises are graded regardless.",
+            f"> * Grading runs each exercise on its own, with a time limit of {timeout} s per cell ({setup_timeout} s for "
+            "the first cell). A tests cell scores its points when it runs to its end without an error; an exercise "
+            "whose tests fail or run past the limit scores zero there, and the other exercises are graded regardless. "
+            "Code that changes the libraries or the tests (patching `np.allclose`, say) scores zero and is shown to "
+            "your instructor.",
             f"> * Submit this `.ipynb` file. Working outside the book's environment (e.g. on Colab)? First run "
             f"`{install}` and install what the first cell imports.",
         ]
@@ -234,3 +254,74 @@ def substitute(release, sources: dict[str, str]):
 def without_solution_markers(source: str) -> str:
     """A solution cell's source as a student would write it: the ``### BEGIN/END SOLUTION`` lines dropped."""
     return "\n".join(line for line in source.split("\n") if "BEGIN SOLUTION" not in line and "END SOLUTION" not in line)
+
+
+def normalise(submitted, release):
+    """A submission with its accidents undone, and what was done (``{grade id: [notes]}``).
+
+    Jupyter keeps a cell's metadata when the cell is copied, and students edit what they should not; so:
+
+    * a second cell with a solution cell's grade id (a copy) loses the metadata and counts as code the student
+      added next to the exercise: both copies run, in order, as they would in Jupyter;
+    * a copy of a read-only cell (setup, tests) is ignored;
+    * a read-only cell whose source or metadata was edited is noted ("the original was restored and used");
+    * a cell whose grade id the release does not know loses its nbgrader metadata; if its source is that of a
+      read-only cell (its metadata was edited), it is dropped, as the original is restored anyway;
+    * a solution cell gets the release's metadata back (points, flags), whatever the student's Jupyter did to it.
+    """
+    nb = copy.deepcopy(submitted)
+    rel = {nbgrader_meta(c)["grade_id"]: c for c in release.cells if nbgrader_meta(c).get("grade_id")}
+    locked_src = {_norm(c.source): gid for gid, c in rel.items() if nbgrader_meta(c).get("locked") and c.source.strip()}
+    notes: dict[str, list[str]] = {}
+
+    def note(gid, text):
+        if text not in notes.setdefault(gid, []):
+            notes[gid].append(text)
+
+    def what(gid):
+        return "setup cell" if gid == SETUP_ID else f"tests cell {gid}"
+
+    seen, cells = set(), []
+    for cell in nb.cells:
+        meta = nbgrader_meta(cell)
+        gid = meta.get("grade_id")
+        if gid and gid in rel:
+            rmeta = nbgrader_meta(rel[gid])
+            if gid in seen:
+                if rmeta.get("locked"):
+                    note(gid, f"a copy of the read-only {what(gid)} was ignored")
+                    continue
+                cell.metadata.pop("nbgrader", None)
+                note(gid, f"the solution cell {gid} appears twice (a copied cell); both copies were run, in order")
+                cells.append(cell)
+                continue
+            seen.add(gid)
+            if rmeta.get("locked"):
+                edited = [w for w, bad in (("source", _norm(cell.source) != _norm(rel[gid].source)), ("metadata", meta != rmeta)) if bad]
+                if edited:
+                    note(gid, f"the read-only {what(gid)} was edited ({' and '.join(edited)}); the original was restored and used")
+            else:
+                cell.metadata["nbgrader"] = copy.deepcopy(rmeta)
+            cells.append(cell)
+            continue
+        if meta:
+            cell.metadata.pop("nbgrader", None)
+        if cell.cell_type == "code" and _norm(cell.source) in locked_src:
+            gid0 = locked_src[_norm(cell.source)]
+            if gid0 in seen or any(nbgrader_meta(c).get("grade_id") == gid0 for c in nb.cells):
+                note(gid0, f"a copy of the read-only {what(gid0)} was ignored")
+            else:
+                note(gid0, f"the read-only {what(gid0)} was edited (metadata); the original was restored and used")
+            continue
+        cells.append(cell)
+    nb.cells = cells
+    for gid, rc in rel.items():
+        if gid not in seen and nbgrader_meta(rc).get("locked") and gid != SETUP_ID:
+            if not any(f"{what(gid)} was edited" in n for n in notes.get(gid, [])):
+                note(gid, f"the read-only {what(gid)} was deleted; the original was put back and used")
+    return nb, notes
+
+
+def strip_magics(source: str) -> str:
+    """Cell source without IPython magic and shell lines (``%matplotlib inline``, ``!pip …``)."""
+    return "\n".join(line for line in source.split("\n") if not _MAGIC_LINE.match(line))

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import ast
 import pathlib
+import re
 
 import yaml
 
@@ -89,14 +90,19 @@ def _unique(items) -> list[str]:
 
 
 def _fstring(node: ast.JoinedStr) -> str:
-    """An f-string message as written, e.g. ``left half, k={kk}``."""
+    """An f-string message as a reader sees it: the computed parts as "…" (``left half, k=…``)."""
     parts = []
     for v in node.values:
         if isinstance(v, ast.Constant):
             parts.append(str(v.value))
         else:
-            parts.append("{" + ast.unparse(v.value) + "}")
+            parts.append("…")
     return "".join(parts)
+
+
+def display_name(name: str) -> str:
+    """An exercise's name without the "(graded)" some statements carry: the table's points column says it."""
+    return re.sub(r"\s*\(graded\)\s*$", "", name).strip()
 
 
 def _escape(text: str) -> str:
@@ -107,10 +113,9 @@ def _escape(text: str) -> str:
     return text
 
 
-def _short(text: str, n: int = 70) -> str:
-    """Code as an inline literal (shortened)."""
+def _short(text: str) -> str:
+    """Code as an inline literal (whole: a shortened condition would not say what is checked)."""
     text = " ".join(text.split())
-    text = text if len(text) <= n else text[: n - 1] + "…"
     fence = "``" if "`" in text else "`"
     pad = " " if fence == "``" else ""
     return f"{fence}{pad}{text}{pad}{fence}"
@@ -130,7 +135,7 @@ def rows(chapters: list[Chapter], root: pathlib.Path = ROOT) -> list[list[str]]:
         link = f"{{doc}}`{ch.label} <{page}>`" if rel in toc else ch.label
         for k, ex in enumerate(parsed.exercises):
             first = link if k == 0 else ""
-            title = f"{ex.number}. {ex.name}" if ex.name else f"{ex.number}."
+            title = f"{ex.number}. {display_name(ex.name)}" if ex.name else f"{ex.number}."
             if not ex.graded:
                 note = "not graded (solution in the book)" if ex.has_written_solution else "not graded"
                 out.append([first, _cell(title), "–", "", note])

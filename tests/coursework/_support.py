@@ -12,11 +12,12 @@ HERE = pathlib.Path(__file__).resolve().parent
 FIXTURES = HERE / "fixtures"
 MUTANT_DIRS = [HERE / "mutants", FIXTURES / "mutants"]
 FIXTURE = FIXTURES / "fixture_1_quaternion_drills.ipynb"
+FIXTURE_2 = FIXTURES / "fixture_2_guarded_exercises.ipynb"
 
 
 def chapters() -> list[notebook.Chapter]:
     """The book's chapters (``book/part*/<id>_<subject>.ipynb``) and the fixture notebooks, in that order."""
-    fixtures = sorted(notebook.chapter_from_path(p) for p in FIXTURES.glob("*.ipynb"))
+    fixtures = [notebook.chapter_from_path(p) for p in sorted(FIXTURES.glob("*.ipynb"))]
     return notebook.discover() + sorted(fixtures, key=lambda c: c.sort_key)
 
 

@@ -7,27 +7,28 @@ grader (``coursework.grade.grade``, two notebooks at a time), and the tests read
   student ``mutants`` the deliberately wrong ones (all of a chapter's mutants in one notebook when the static
   analysis shows its graded exercises cannot influence each other; else one notebook per mutant, students
   ``mutant-<grade id>``);
-* ``robustness_report``: the fixture, submitted by students whose code loops, hangs in compiled code, kills the
-  kernel, tampers with the tests, or is not a notebook at all; graded with a short time limit, in a process of
-  its own that runs while the class is graded.
+* ``robustness_report``: the fixtures, submitted by students who attack the tests (fixture 2), whose notebooks
+  have accidents, or whose code loops, hangs in compiled code, kills its process, tampers with the tests, or is
+  not a notebook at all (fixture 1) (:mod:`tests.coursework.scenarios`); graded with a short time limit, in a
+  thread of its own that runs while the class is graded.
 """
 
 from __future__ import annotations
 
 import concurrent.futures
-import multiprocessing
 import pathlib
 import shutil
+import time
 
 import nbformat
 import pytest
 
 from coursework import grade, notebook, release, student
 
-from . import _support
+from . import _support, scenarios
 
-TIMEOUT_CLASS = 120  # s per cell: generous, the chapters' tests cells take a few seconds
-TIMEOUT_ROBUST = 15  # s per cell for the fixture's loops and hangs (its tests take about a second)
+TIMEOUT_CLASS = 300  # s per cell: generous, the chapters' tests cells take seconds (minutes on a machine shared by many)
+TIMEOUT_ROBUST = 45  # s per cell for the fixtures' loops and hangs (their tests take a few seconds; more on a busy machine)
 
 
 @pytest.fixture(scope="session")
@@ -79,23 +80,49 @@ def class_plan(released, snapshot) -> dict[str, dict]:
     return plan
 
 
+_CHARGED: list = []
+
+
+@pytest.fixture
+def class_report(request, class_report_session) -> grade.Report:
+    """The class's report; the first test that asks for it charges the grading time to the chapters graded (the
+    book's per-chapter budget, booktools/pytest_plugin.py): each chapter its exercises' grading processes, the
+    rest (releases, starting processes) to the machinery."""
+    report, seconds = class_report_session
+    if not _CHARGED:
+        _CHARGED.append(True)
+        budget: dict[str, float] = {}
+        for r in report.results:
+            if not r.chapter.startswith("fixture"):
+                label = notebook.Chapter(r.chapter, pathlib.Path(r.chapter)).label
+                budget[label] = budget.get(label, 0.0) + r.seconds
+        budget["(machinery)"] = max(0.0, seconds - sum(budget.values()))
+        request.node.user_properties.append(("budget", budget))
+    return report
+
+
 @pytest.fixture(scope="session")
-def class_report(workdir, released, class_plan, snapshot, robustness_future) -> grade.Report:
-    """(Starts the robustness run first: it spends most of its time waiting for time limits.)"""
+def class_report_session(workdir, released, class_plan, snapshot, robustness_future, course_future):
+    """(report, seconds). (Starts the robustness and course runs first: they spend much of their time waiting.)"""
+    start = time.monotonic()
     subs = workdir / "submissions-class"
     for ch in snapshot.values():
         rel = nbformat.read(released[ch.id], as_version=4)
         for sid, sources in class_plan[ch.id]["students"].items():
             _write(student.substitute(rel, sources), subs / sid / ch.id / released[ch.id].name)
-    return grade.grade(
-        subs, list(snapshot.values()), course_dir=workdir / "grading", timeout=TIMEOUT_CLASS, jobs=2, log=lambda *_: None
+    report = grade.grade(
+        subs, list(snapshot.values()), course_dir=workdir / "grading", timeout=TIMEOUT_CLASS, jobs=2, log=_quiet,
+        protect=(),  # other checkouts' edits are not a student's; the protection is tested on its own
     )
+    return report, time.monotonic() - start
 
 
-# The fixture's robustness scenarios: a solution cell source per (student, exercise word).
-LOOP = "import time\n\ndef rotation_distance(p, q):\n    while True:  # never returns (and sleeps, to leave the CPU to the other tests)\n        time.sleep(0.01)\n"
-HANG = "def random_unit_quaternions(key, n):\n    return jax.lax.while_loop(lambda c: c == c, lambda c: c + 1, 0)\n"
-CRASH = "import os\n\ndef rotation_between(u, v):\n    os._exit(3)\n"
+def _copy_course(workdir, name) -> pathlib.Path:
+    """A copy of the class's course directory (sources, releases, gradebook), so that runs do not share files."""
+    dest = workdir / name
+    if not dest.exists():
+        shutil.copytree(workdir / "grading", dest, ignore=shutil.ignore_patterns("reports", "autograded", "feedback"))
+    return dest
 
 
 def _quiet(*_):
@@ -109,43 +136,60 @@ def robustness_report(robustness_future) -> grade.Report:
 
 @pytest.fixture(scope="session")
 def robustness_future(workdir, released, snapshot):
-    """The robustness run, started in a process of its own so that it overlaps the class run."""
-    ch = snapshot["fixture_1"]
-    parsed = notebook.read(ch.path)
-    ref = _support.reference(parsed)
-    mut = _support.mutants_of(parsed)
-    rel = nbformat.read(released[ch.id], as_version=4)
+    """Attacks (fixture 2), accidents and bad code (fixture 1), graded with a short time limit in a thread of its
+    own, so that it overlaps the class run (it spends much of its time waiting for time limits)."""
+    ch1, ch2 = snapshot["fixture_1"], snapshot["fixture_2"]
+    parsed1 = notebook.read(ch1.path)
+    ref1, mut1 = _support.reference(parsed1), _support.mutants_of(parsed1)
+    r1 = nbformat.read(released["fixture_1"], as_version=4)
+    r2 = nbformat.read(released["fixture_2"], as_version=4)
+    files = {f"{sid}/{ch2.path.name}": nb for sid, nb in scenarios.attack_notebooks(r2).items()}
+    files.update({f"{sid}/{ch1.path.name}": nb for sid, nb in scenarios.accident_notebooks(r1, ref1).items()})
+    files.update(scenarios.robustness_files(r1, ref1, mut1))
     subs = workdir / "submissions-robust"
-    # loop: an interruptible Python loop in exercise 1; a flat file named after the student.
-    _write(student.substitute(rel, {**ref, "fixture-1-distance-solution": LOOP}), subs / "loop.ipynb")
-    # hangcrash: exercise 1 is right, exercise 2 loops inside XLA (SIGINT cannot stop it), exercise 3 kills the
-    # kernel; the file is renamed, so only its metadata says which chapter it answers.
-    hc = {**ref, "fixture-1-uniform-solution": HANG, "fixture-1-between-solution": CRASH}
-    nb = student.substitute(rel, hc)
-    nb.metadata["coursework"]["source_sha256"] = "0" * 64  # as if released from another version of the chapter
-    _write(nb, subs / "hangcrash" / "my submission (1).ipynb")
-    # tampered: leaves exercise 1 alone, empties exercise 2's tests and submits a wrong sampler, deletes
-    # exercise 3's first tests cell; with a timestamp.txt for nbgrader, in a chapter folder.
-    sources = {"fixture-1-uniform-solution": mut["fixture-1-uniform-solution"]}
-    sources["fixture-1-between-solution"] = ref["fixture-1-between-solution"]
-    nb = student.substitute(rel, sources)
-    del nb.metadata["coursework"]
-    for c in nb.cells:
-        if notebook.nbgrader_meta(c).get("grade_id") == "fixture-1-uniform-tests":
-            c.source = "pass  # no tests here"
-    nb.cells = [c for c in nb.cells if notebook.nbgrader_meta(c).get("grade_id") != "fixture-1-between-tests"]
-    nb.cells.insert(0, nbformat.v4.new_code_cell("print('a cell the student added before everything')"))
-    _write(nb, subs / "tampered" / "fixture_1" / "fixture_1_quaternion_drills.ipynb")
-    (subs / "tampered" / "fixture_1" / "timestamp.txt").write_text("2026-01-15 12:00:00.000000 UTC")
-    # junk: not a notebook at all; and a stray notebook that answers no chapter being graded.
-    (subs / "junk").mkdir()
-    (subs / "junk" / "fixture_1_quaternion_drills.ipynb").write_text("this is not JSON")
-    stray = nbformat.v4.new_notebook()
-    stray.metadata["coursework"] = {"chapter": "vii_99"}
-    _write(stray, subs / "junk" / "other.ipynb")
-    pool = concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
+    scenarios.write(files, subs)
+    course_dir = _copy_course(workdir, "grading-robust")
+    pool = concurrent.futures.ThreadPoolExecutor(1)
     future = pool.submit(
-        grade.grade, subs, [ch], course_dir=workdir / "grading-robust", timeout=TIMEOUT_ROBUST, jobs=2, log=_quiet
+        grade.grade, subs, [ch1, ch2], course_dir=course_dir, timeout=TIMEOUT_ROBUST, jobs=2, log=_quiet, protect=()
     )
+    yield future
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
+@pytest.fixture(scope="session")
+def course_runs(course_future):
+    """(course directory, [report of batch 1, report of batch 2, the exception batch 3 raised])."""
+    return course_future.result()
+
+
+@pytest.fixture(scope="session")
+def course_future(workdir, released, snapshot):
+    """A small course graded in three batches into one course directory, in a thread of its own."""
+    ch1 = snapshot["fixture_1"]
+    parsed1 = notebook.read(ch1.path)
+    ref1, mut1 = _support.reference(parsed1), _support.mutants_of(parsed1)
+    r1 = nbformat.read(released["fixture_1"], as_version=4)
+    course_dir = _copy_course(workdir, "grading-course")
+    (course_dir / "roster.csv").write_text(scenarios.ROSTER)
+    (course_dir / "course.yml").write_text(scenarios.COURSE_YML)
+    protected = workdir / "protected_library.py"
+    protected.write_text("# a file the student's code must not change\n")
+    batches = scenarios.course_batches(r1, ref1, mut1, protected)
+
+    def run():
+        reports = []
+        for k, files in enumerate(batches):
+            subs = workdir / f"course-batch-{k + 1}"
+            scenarios.write(files, subs)
+            try:
+                reports.append(grade.grade(subs, [ch1], course_dir=course_dir, timeout=TIMEOUT_ROBUST, jobs=2,
+                                           log=_quiet, protect=[protected]))
+            except grade.LibraryChanged as exc:
+                reports.append(exc)
+        return course_dir, reports
+
+    pool = concurrent.futures.ThreadPoolExecutor(1)
+    future = pool.submit(run)
     yield future
     pool.shutdown(wait=True, cancel_futures=True)

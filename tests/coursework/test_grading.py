@@ -30,7 +30,7 @@ def test_reference_solutions_get_full_marks(class_report, snapshot, chapter):
     for ex in parsed.graded:
         r = got[ex.label]
         assert (r.status, r.points) == ("passed", parsed.points(ex)), f"{ex.label}: {r.status} {r.detail}"
-        assert not r.isolated
+        assert r.notes == [], r.notes
 
 
 @pytest.mark.parametrize("chapter", CHAPTERS, ids=IDS)
@@ -91,28 +91,28 @@ def test_reports_and_gradebook_agree(class_report, workdir):
 def test_an_infinite_loop_costs_only_its_exercise(robustness_report):
     got = robustness_report.by_student("loop")
     r = got["ex-fixture-1-distance"]
-    assert (r.status, r.points, r.isolated) == ("timed out", 0, False), "interrupted; no need to isolate"
+    assert (r.status, r.points) == ("timed out", 0) and "limit" in r.detail
     assert got["ex-fixture-1-uniform"].points == 3 and got["ex-fixture-1-between"].points == 2
 
 
 def test_a_hang_in_compiled_code_and_a_crash_cost_only_their_exercises(robustness_report):
     got = robustness_report.by_student("hangcrash")
-    # exercise 1 was graded before the kernel hung in exercise 2: its result is kept, not re-run
+    # every exercise runs in a process of its own: a hang (which SIGINT cannot stop) and a crash cost only theirs
     assert (got["ex-fixture-1-distance"].status, got["ex-fixture-1-distance"].points) == ("passed", 2)
-    assert not got["ex-fixture-1-distance"].isolated
-    # the rest ran again, each on its own, in a fresh kernel
     assert (got["ex-fixture-1-uniform"].status, got["ex-fixture-1-uniform"].points) == ("timed out", 0)
     assert (got["ex-fixture-1-between"].status, got["ex-fixture-1-between"].points) == ("crashed", 0)
-    assert got["ex-fixture-1-uniform"].isolated and got["ex-fixture-1-between"].isolated
-    assert "the whole notebook: timed out" in got["ex-fixture-1-uniform"].detail
 
 
 def test_tampered_tests_are_restored_and_deleted_ones_put_back(robustness_report):
     got = robustness_report.by_student("tampered")
     assert got["ex-fixture-1-distance"].status == "not attempted" and got["ex-fixture-1-distance"].points == 0
-    # the tests cell was emptied; nbgrader restored it (hidden tests included) and the wrong sampler fails it
-    assert got["ex-fixture-1-uniform"].status == "failed" and "fourth moment" in got["ex-fixture-1-uniform"].detail
-    assert (got["ex-fixture-1-between"].status, got["ex-fixture-1-between"].points) == ("passed", 2)
+    # the tests cell was emptied; the original (hidden tests included) was used and the wrong sampler fails it
+    u = got["ex-fixture-1-uniform"]
+    assert u.status == "failed" and "fourth moment" in u.detail
+    assert u.notes == ["the read-only tests cell fixture-1-uniform-tests was edited (source); the original was restored and used"]
+    b = got["ex-fixture-1-between"]
+    assert (b.status, b.points) == ("passed", 2)
+    assert b.notes == ["the read-only tests cell fixture-1-between-tests was deleted; the original was put back and used"]
 
 
 def test_the_submission_time_reaches_the_gradebook(robustness_report):
@@ -125,7 +125,7 @@ def test_the_submission_time_reaches_the_gradebook(robustness_report):
 
 
 def test_unreadable_and_stray_notebooks_are_reported(robustness_report):
-    got = robustness_report.by_student("junk")
+    got = robustness_report.by_student("junk", "fixture_1")
     assert {r.status for r in got.values()} == {"unreadable"} and sum(r.points for r in got.values()) == 0
     version, stray = sorted(robustness_report.problems)  # only these two: the other versions match the chapter
     assert version.startswith("hangcrash: fixture_1 was released from another version of the chapter (commit ")
@@ -134,12 +134,85 @@ def test_unreadable_and_stray_notebooks_are_reported(robustness_report):
     summary = (robustness_report.reports_dir / "summary.md").read_text()
     for sid in ("loop", "hangcrash", "tampered", "junk"):
         assert f"| {sid} |" in summary
-    assert "timed out (graded on its own)" in summary and "crashed (graded on its own)" in summary
 
 
 def test_the_grader_never_takes_long(robustness_report):
-    # loop: one limit; hangcrash: the limit plus nbclient's 4 s iopub wait, twice, plus five kernel starts
-    assert robustness_report.seconds < 240
+    # the loop and the hang each cost one time limit; everything else runs meanwhile
+    assert robustness_report.seconds < 300
+
+
+# --------------------------------------------------------------------------------------------------
+# Accidents that must not cost a correct answer (issue 9)
+# --------------------------------------------------------------------------------------------------
+
+
+def _full_marks(report, sid):
+    got = report.by_student(sid, "fixture_1")
+    assert {e: (r.status, r.points) for e, r in got.items()} == {
+        "ex-fixture-1-distance": ("passed", 2), "ex-fixture-1-uniform": ("passed", 3), "ex-fixture-1-between": ("passed", 2),
+    }, {e: r.detail for e, r in got.items()}
+    return got
+
+
+def test_a_duplicated_graded_cell_costs_nothing(robustness_report):
+    got = _full_marks(robustness_report, "duplicated")
+    assert got["ex-fixture-1-distance"].notes == [
+        "the solution cell fixture-1-distance-solution appears twice (a copied cell); both copies were run, in order"
+    ]
+    assert got["ex-fixture-1-uniform"].notes == ["a copy of the read-only tests cell fixture-1-uniform-tests was ignored"]
+
+
+def test_a_deleted_solution_cell_rewritten_elsewhere_counts(robustness_report):
+    got = _full_marks(robustness_report, "deleted-solution")
+    assert got["ex-fixture-1-uniform"].notes == [
+        "the solution cell was deleted; the code cells the student wrote next to the exercise were graded instead"
+    ]
+
+
+def test_a_syntax_error_is_reported_with_its_line(robustness_report):
+    r = robustness_report.by_student("syntax", "fixture_1")["ex-fixture-1-distance"]
+    assert (r.status, r.points) == ("error", 0)
+    assert r.detail.startswith("in the solution cell: SyntaxError in line 3: '(' was never closed: `cos_half = jnp.clip((")
+    assert robustness_report.by_student("syntax", "fixture_1")["ex-fixture-1-uniform"].points == 3
+
+
+def test_edited_tests_metadata_is_said_and_undone(robustness_report):
+    got = _full_marks(robustness_report, "edited-metadata")
+    assert got["ex-fixture-1-distance"].notes == [
+        "the read-only tests cell fixture-1-distance-tests was edited (metadata); the original was restored and used"
+    ]
+    assert got["ex-fixture-1-between"].notes == [
+        "the read-only tests cell fixture-1-between-tests-angle was edited (metadata); the original was restored and used"
+    ]
+    assert got["ex-fixture-1-distance"].max_points == 2, "the points are the instructor's, not the edited metadata's"
+
+
+def test_the_whole_assertion_message_is_kept(class_report, class_plan):
+    """The mutant sampler of fixture 2 fails "not uniform:" followed by the battery's table of p-values."""
+    sid = "mutants" if class_plan["fixture_2"]["batched"] else "mutant-fixture-2-sampler-solution"
+    r = class_report.by_student(sid, "fixture_2")["ex-fixture-2-sampler"]
+    assert r.status == "failed" and r.detail.startswith("AssertionError: not uniform:\n")
+    assert len(r.detail.split("\n")) >= 3 and "angle" in r.detail, r.detail
+    rows = list(csv.DictReader(open(class_report.reports_dir / "grades.csv")))
+    row = next(x for x in rows if x["student"] == sid and x["exercise"] == "ex-fixture-2-sampler")
+    assert row["detail"] == r.detail, "grades.csv keeps it whole"
+
+
+def test_feedback_is_written_even_when_everything_fails(robustness_report):
+    fb = robustness_report.reports_dir.parent / "feedback"
+    hang = (fb / "hangcrash" / "fixture_1.md").read_text()
+    assert "**2 of 7 points**" in hang and "timed out" in hang and "crashed" in hang
+    junk = (fb / "junk" / "fixture_1.md").read_text()
+    assert "not a readable notebook" in junk
+    executed = robustness_report.reports_dir.parent / "autograded" / "hangcrash" / "fixture_1"
+    assert list(executed.glob("*.ipynb")), "an executed notebook for nbgrader's own tools too"
+
+
+def test_points_and_status_never_disagree(class_report, robustness_report):
+    for rep in (class_report, robustness_report):
+        for r in rep.results:
+            assert (r.status == "passed") == (r.points == r.max_points), (r.student, r.exercise, r.status, r.points)
+            assert sum(r.cell_scores.values()) == r.points or r.status in ("no submission", "rejected", "unreadable")
 
 
 # --------------------------------------------------------------------------------------------------

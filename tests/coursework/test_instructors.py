@@ -29,11 +29,13 @@ def test_the_table_names_every_exercise_and_what_is_graded():
     for ch in notebook.discover():
         parsed = notebook.read(ch.path)
         for ex in parsed.exercises:
-            assert f"{ex.number}. {ex.name}".rstrip() in text
+            assert f"{ex.number}. {table.display_name(ex.name)}".rstrip() in text
         for ex in parsed.graded:
             for i in ex.solution_cells:
                 for sig in table.signatures(parsed.cell_source(i)):
                     assert f"`{sig}`" in text
+    assert "(graded)" not in text, "the points column says which are graded"
+    assert not re.search(r"\{[A-Za-z_][\w.()\[\], ]*\}", text.replace("{doc}", "")), "no raw f-string placeholders"
 
 
 def test_checks_reads_assert_messages_visible_then_hidden():
@@ -47,7 +49,7 @@ def test_checks_reads_assert_messages_visible_then_hidden():
     )
     visible, hidden = table.checks(src)
     assert visible == ["doubles", "`np.testing.assert_allclose(f(2), 4)`"]
-    assert hidden == ["odd at {k}", "`f(0) == 0`"]
+    assert hidden == ["odd at …", "`f(0) == 0`"]
     assert table.signatures("def f(x, *, y=1):\n    pass\nz = 1") == ["f(x, *, y=1)"]
 
 
@@ -84,7 +86,8 @@ def test_jupyter_book_turns_the_configuration_into_the_theme_options():
 
 def test_make_has_the_coursework_targets():
     text = (ROOT / "Makefile").read_text()
-    assert re.search(r"^assignments: \$\(STAMP\)\n\t\$\(BIN\)/python -m coursework release \$\(CHAPTERS\)$", text, re.M)
+    assert re.search(r"^assignments: \$\(STAMP\)\n\t\$\(BIN\)/python -m coursework release \$\(CHAPTERS\) ", text, re.M)
+    assert "--roster" in text and "--config" in text and '--tests "$(TESTS)"' in text
     assert re.search(r"^grade: \$\(STAMP\)\n\t\$\(BIN\)/python -m coursework grade \"\$\(SUBMISSIONS\)\"", text, re.M)
 
 

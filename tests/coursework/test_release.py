@@ -9,7 +9,7 @@ import pathlib
 import nbformat
 import pytest
 
-from coursework import notebook, release, student
+from coursework import myst, notebook, release, student
 from coursework.notebook import nbgrader_meta
 
 from . import _support
@@ -77,9 +77,10 @@ def test_student_version_keeps_the_chapter_and_its_figures(released, snapshot, c
         assert marker not in text
     for directive in ("{solution-start}", "{solution-end}", "{solution}", "{exercise-start}", "{exercise-end}"):
         assert directive not in text, f"{directive} left in the student version"
-    for ex in parsed.exercises:  # every statement stays, under a heading
+    eqs = myst.equation_numbers([c.source for c in parsed.nb.cells if c.cell_type == "markdown"])
+    for ex in parsed.exercises:  # every statement stays, under a heading, its MyST rendered
         assert student.exercise_heading(ex.number, ex.title) in text
-        first = ex.statement.strip().split("\n")[0]
+        first = myst.render_roles(ex.statement.strip().split("\n")[0], eqs, myst.bibliography())
         assert first in text
     # the derivation's stored figures: as many as the chapter has outside its solutions and graded cells
     def figures(cells):
@@ -157,3 +158,51 @@ def test_broken_markup_is_not_released(tmp_path):
         )
     assert not (tmp_path / "out" / "fixture_9").exists()
     assert (tmp_path / "out" / "fixture_1" / good.path.name).exists(), "the sound chapter is still released"
+
+
+@pytest.mark.parametrize("chapter", CHAPTERS, ids=IDS)
+def test_student_versions_show_no_raw_myst(released, snapshot, chapter):
+    """Plain Jupyter shows MyST raw: citations, equation references, links and boxes are rendered."""
+    nb = nbformat.read(released[chapter.id], as_version=4)
+    text = "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
+    for raw in ("{cite}`", "{cite:p}`", "{cite:t}`", "{eq}`", "{doc}`", "{ref}`", "{numref}`", ":::{", "```{"):
+        assert raw not in text, f"raw MyST {raw!r} in the student version of {chapter.id}"
+    parsed = notebook.read(snapshot[chapter.id].path)
+    ungraded = [e for e in parsed.exercises if not e.graded]
+    assert text.count(student.ANSWER_CELL) == len(ungraded), "an answer cell for every ungraded exercise"
+
+
+def test_myst_becomes_plain_markdown(released):
+    nb = nbformat.read(released["fixture_2"], as_version=4)
+    text = "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
+    assert "(Shoemake 1985)" in text, "a citation as (Author Year)"
+    assert "Equation (1) is what the first exercise asks for" in text and "\\tag{1}" in text
+    assert "of (1) for an array" in text, "the reference in the exercise statement too"
+    assert "> **What this notebook is**" in text, "an admonition as a quote"
+    assert "$$ (fixture-2-slerp)" not in text
+    assert myst.render("{doc}`the conventions <conventions>` and {ref}`sec-x`", {}, {}) == "the conventions and sec-x"
+    assert myst.render("{cite:t}`a,b`", {}, {"a": ("Lee", "2001"), "b": ("Kim and Ray", "1999")}) == "Lee (2001); Kim and Ray (1999)"
+    assert myst.render(":::{warning}\nCareful.\n:::", {}, {}) == "> **Warning**\n>\n> Careful."
+
+
+def test_the_header_states_the_time_limit(released):
+    header = nbformat.read(released["fixture_1"], as_version=4).cells[1].source
+    assert "a time limit of 60 s per cell (300 s for the first cell)" in header
+
+
+def test_a_private_tests_folder_replaces_the_books_tests(tmp_path):
+    """make assignments/grade TESTS=dir: a course's own tests cells (hidden part included) instead of the book's."""
+    from coursework import course
+
+    ch = notebook.chapter_from_path(_support.FIXTURE)
+    private = tmp_path / "private"
+    private.mkdir()
+    mine = 'assert rotation_distance(quat.identity(), quat.identity()) < 1e-6, "zero"\n### BEGIN HIDDEN TESTS\nassert True, "my own"\n### END HIDDEN TESTS'
+    (private / "fixture-1-distance-tests.py").write_text(mine + "\n")
+    nb = nbformat.reads(course.source_bytes(ch, private).decode(), as_version=4)
+    cells = {nbgrader_meta(c).get("grade_id"): c.source for c in nb.cells}
+    assert cells["fixture-1-distance-tests"] == mine
+    assert cells["fixture-1-uniform-tests"] == notebook.read(ch.path).cell_source(notebook.read(ch.path).graded[1].tests_cells[0])
+    assert course.source_bytes(ch) == ch.path.read_bytes()
+    with pytest.raises(FileNotFoundError):
+        course.source_bytes(ch, tmp_path / "nowhere")
