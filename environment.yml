@@ -29,4 +29,5 @@ dependencies:
       - pytest-xdist>=3.6,<4
       - playwright>=1.45,<2
       - nbgrader>=0.9,<0.10
+      - python-dateutil>=2.8,<5
       - -e .
