@@ -36,6 +36,7 @@ claims:
     tests:
       - tests/transform/test_bezier_interpolation.py::test_de_casteljau_against_bpoly_random_curves
       - tests/transform/test_bezier_interpolation.py::test_hodograph_is_the_derivative
+      - tests/transform/test_bezier_interpolation.py::test_subdivision_by_de_casteljau
     section: The maths
   - id: iii-7-eq2-distinct
     page: 134
@@ -178,12 +179,13 @@ claims:
     page: 136
     source: code
     claim: >-
-      With the exact tables, interpolation is one matrix product per coordinate, accurate to the rounding of
-      that product.
+      `BzrCrvInterp` computes each control point, one coordinate at a time, as a single pass over the data with
+      the tabulated integers: `R += Input[i] * Interp[i+1] / Denom` in `float`, every term divided by the row's
+      `long` denominator; no system is solved.
     status: confirmed
     tests:
-      - tests/transform/test_bezier_interpolation.py::test_inverse_matrix_is_the_exact_inverse_correctly_rounded
-      - tests/transform/test_bezier_interpolation.py::test_float32_error_is_bounded_by_conditioning
+      - tests/transform/test_bezier_interpolation.py::test_module_table_corrects_the_c_typo_and_what_the_typo_does
+      - tests/transform/test_bezier_interpolation.py::test_table_path_is_one_product_and_the_solve_path_factors
     section: "How far can one go? Conditioning and rounding"
   - id: iii-7-file-name
     page: 136

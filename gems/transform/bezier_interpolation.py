@@ -18,13 +18,14 @@ This module provides
 * the exact inverse in rational arithmetic (:func:`exact_inverse`) and in the layout of the
   gem's C tables (:func:`integer_table`: per row, the common denominator then the numerators);
 * the interpolating control polygon (:func:`interpolating_control_points`): the exact table for the
-  gem's nodes, a linear solve for any other nodes, with the condition number of that solve
-  (:func:`condition_number`) and a warning (:class:`IllConditionedWarning`) when it is too large for
-  the working precision;
+  gem's nodes (up to degree :data:`MAX_TABLE_DEGREE`, with its error bound :func:`table_error_bound`), a
+  linear solve for any other nodes, with the condition number of that solve (:func:`condition_number`), and a
+  warning (:class:`IllConditionedWarning`) on either path when the working precision cannot deliver;
 * evaluation by de Casteljau's algorithm (:func:`de_casteljau`), the derivative curve
   (:func:`hodograph`) and the two steps in one (:func:`interpolate`).
 
-Every array function is jit-able, vmap-able and differentiable, in float32 and float64. Points
+Every array function is jit-able, vmap-able and differentiable, in float32 and float64 (float16, bfloat16
+and bool arrays are refused with ``ValueError``). Points
 have shape ``(..., k + 1, d)``; a 1-D array ``(k + 1,)`` is one scalar curve (``d = 1`` without the
 axis), and the results then have no coordinate axis either. The rational functions
 (:func:`exact_inverse`, :func:`integer_table`) are plain Python (cached) and are not traced.
@@ -37,6 +38,7 @@ from __future__ import annotations
 
 import functools
 import math
+import operator
 import warnings
 from collections.abc import Sequence
 from fractions import Fraction
@@ -58,6 +60,7 @@ __all__ = [
     "inverse_matrix",
     "interpolating_control_points",
     "condition_number",
+    "table_error_bound",
     "de_casteljau",
     "hodograph",
     "interpolate",
@@ -65,10 +68,17 @@ __all__ = [
 
 
 def _degree(k, name: str = "k") -> int:
-    check_integer(k, name)
-    if not isinstance(k, (int, np.integer)) and np.ndim(k) != 0:
+    """``k`` as a Python ``int``: a Python or NumPy integer (or a 0-d integer array), never a float or a bool."""
+    if isinstance(k, (bool, np.bool_)) or (hasattr(k, "dtype") and not jnp.issubdtype(k.dtype, jnp.integer)):
+        raise ValueError(f"{name} (the degree) must be an integer, got {k!r}")
+    if hasattr(k, "dtype") and np.ndim(k) != 0:
         raise ValueError(f"{name} must be a scalar integer, got shape {np.shape(k)}")
-    k = int(k)
+    if hasattr(k, "dtype"):
+        check_integer(k, name)  # an integer tracer cannot fix a shape
+    try:
+        k = operator.index(k)
+    except TypeError as err:
+        raise ValueError(f"{name} (the degree) must be an integer, got {k!r}") from err
     if k < 1:
         raise ValueError(f"{name} (the degree) must be >= 1, got {k}")
     return k
@@ -78,20 +88,46 @@ class IllConditionedWarning(UserWarning):
     """The interpolation system ``M(nodes) P = V`` is too ill-conditioned for the working precision.
 
     Raised (as a warning) by :func:`interpolating_control_points` when it is called eagerly with explicit
-    nodes and ``condition_number(nodes) * eps > WARN_RELATIVE_ERROR``: the computed control points may then
-    be wrong in their second significant digit or worse (typically because two nodes nearly coincide).
+    nodes and ``condition_number(nodes) * eps > WARN_RELATIVE_ERROR`` (typically because two nodes nearly
+    coincide), and on the table path (the gem's nodes) when ``table_error_bound(k, dtype) > WARN_RELATIVE_ERROR``
+    (degree 14 and up in float32, 34 and up in float64): the computed control points may then be wrong in their
+    second significant digit or worse, relative to the size of the data.
     Turn it into an error with ``warnings.simplefilter("error", IllConditionedWarning)``.
     """
 
 
 #: :func:`interpolating_control_points` warns when ``cond_2(M) * eps`` (the bound on the relative error
-#: of the solve) exceeds this.
+#: of the solve) or, on the table path, ``eps ||M⁻¹||_∞`` (:func:`table_error_bound`) exceeds this.
 WARN_RELATIVE_ERROR = 1e-2
+
+
+def _float(x, name: str) -> jax.Array:
+    """``x`` as a float32 or float64 array (integers promoted); bools and narrower floats are refused.
+
+    float16 and bfloat16 are refused because the tables and the de Casteljau triangle need more than their 3
+    or 2 significant digits: already at degree 12 bfloat16 turns the constant data ``V = 1`` into control
+    points between -16 and 28, and float16 overflows to NaN at degree 16.
+    """
+    if jnp.asarray(x).dtype == jnp.bool_:
+        raise ValueError(f"{name} must hold numbers, not bool")
+    x = as_float(x, name)
+    if x.dtype not in (jnp.float32, jnp.float64):
+        raise ValueError(f"{name} must be float32 or float64 (or integer), got {x.dtype}")
+    return x
+
+
+def _float_dtype(dtype):
+    dtype = jnp.dtype(dtype or jnp.result_type(float))
+    if not jnp.issubdtype(dtype, jnp.floating):
+        raise ValueError(f"dtype must be a floating dtype (float32 or float64), got {dtype}")
+    if dtype not in (jnp.float32, jnp.float64):
+        raise ValueError(f"dtype must be float32 or float64, got {dtype}")
+    return dtype
 
 
 def _points(P, name: str) -> tuple[jax.Array, bool]:
     """``P`` as a float array ``(..., k + 1, d)``, and whether it came as one scalar curve ``(k + 1,)``."""
-    P = as_float(P, name)
+    P = _float(P, name)
     scalar = P.ndim == 1
     if scalar:
         P = P[:, None]
@@ -129,7 +165,7 @@ def bernstein_basis(k: int, t) -> jax.Array:
     only convex combinations on ``[0, 1]`` (no powers, no binomials, no cancellation) and is
     smooth in ``t`` everywhere, the end points included.
     """
-    return _bernstein(_degree(k), as_float(t, "t"))
+    return _bernstein(_degree(k), _float(t, "t"))
 
 
 @functools.partial(jax.jit, static_argnums=0)
@@ -151,16 +187,19 @@ def bernstein_matrix(nodes) -> jax.Array:
     Row ``j`` holds the basis at node ``t_j``, so ``M @ P`` evaluates the curve with control points
     ``P`` at the nodes. The degree is ``k = nodes.shape[-1] - 1``.
     """
-    nodes = as_float(nodes, "nodes")
+    nodes = _float(nodes, "nodes")
     if nodes.ndim < 1 or nodes.shape[-1] < 2:
         raise ValueError(f"nodes must have shape (..., k + 1) with k >= 1, got {tuple(nodes.shape)}")
     return bernstein_basis(nodes.shape[-1] - 1, nodes)
 
 
 def equispaced_nodes(k: int, dtype=None) -> jax.Array:
-    """The gem's nodes ``t_j = j / k``, ``j = 0 … k`` (GG III.7 Eq. (4)); shape ``(k + 1,)``."""
+    """The gem's nodes ``t_j = j / k``, ``j = 0 … k`` (GG III.7 Eq. (4)); shape ``(k + 1,)``.
+
+    ``dtype`` is float32 or float64 (default: JAX's default float); anything else raises ``ValueError``.
+    """
     k = _degree(k)
-    return jnp.arange(k + 1, dtype=dtype or jnp.result_type(float)) / k
+    return jnp.arange(k + 1, dtype=_float_dtype(dtype)) / k
 
 
 def chebyshev_nodes(k: int, dtype=None) -> jax.Array:
@@ -173,7 +212,7 @@ def chebyshev_nodes(k: int, dtype=None) -> jax.Array:
     is exact at both ends and symmetric.
     """
     k = _degree(k)
-    dtype = dtype or jnp.result_type(float)
+    dtype = _float_dtype(dtype)
     j = np.arange(k + 1)
     t = np.sin(np.pi * j / (2 * k)) ** 2
     t = 0.5 * (t + (1.0 - t[::-1]))  # exact mirror symmetry t_j + t_(k-j) = 1
@@ -189,10 +228,14 @@ def chebyshev_nodes(k: int, dtype=None) -> jax.Array:
 def _fraction_nodes(k: int, nodes) -> tuple[Fraction, ...]:
     if nodes is None:
         return tuple(Fraction(j, k) for j in range(k + 1))
+    nodes = list(nodes)
+    if any(isinstance(x, (bool, np.bool_, float, np.floating)) for x in nodes):
+        # Fraction(0.1) is 3602879701896397/2**55, not 1/10: binary floats are refused, not silently expanded.
+        raise ValueError(f"nodes must be exact rationals (int, Fraction, decimal string such as '0.1'), got {nodes!r}")
     try:
         fr = tuple(Fraction(x) for x in nodes)
-    except (TypeError, ValueError) as err:
-        raise ValueError(f"nodes must be exact rationals (int, Fraction, decimal string), got {nodes!r}") from err
+    except (TypeError, ValueError, OverflowError) as err:
+        raise ValueError(f"nodes must be finite exact rationals (int, Fraction, decimal string), got {nodes!r}") from err
     if len(fr) != k + 1:
         raise ValueError(f"degree {k} needs {k + 1} nodes, got {len(fr)}")
     if len(set(fr)) != len(fr):
@@ -229,8 +272,8 @@ def exact_inverse(k: int, nodes: Sequence | None = None) -> tuple[tuple[Fraction
     k : int
         Degree, ``k >= 1``.
     nodes : sequence of ``k + 1`` rationals, optional
-        Distinct parameters ``t_j`` (ints, ``Fraction`` or strings such as ``"1/3"``); the default is
-        the gem's ``j / k``.
+        Distinct parameters ``t_j`` (ints, ``Fraction`` or strings such as ``"1/3"`` or ``"0.1"``); the
+        default is the gem's ``j / k``. Binary floats are refused (``Fraction(0.1)`` is not ``1/10``).
 
     Returns
     -------
@@ -242,7 +285,9 @@ def exact_inverse(k: int, nodes: Sequence | None = None) -> tuple[tuple[Fraction
     -----
     Gauss–Jordan elimination on ``M_ji = C(k, i) (1 - t_j)^(k - i) t_j^i`` with ``Fraction``
     arithmetic: the result is exact, whatever the conditioning. Cost ``O(k³)`` big-rational
-    operations; results are cached. Raises ``ValueError`` for ``k < 1`` and for repeated nodes.
+    operations (about a second at ``k = 35``, ten at ``k = 60``); results are cached. Raises ``ValueError`` for
+    a degree that is not an integer ``>= 1``, for floats, infinities or non-numbers among the nodes, and for
+    repeated nodes.
     """
     k = _degree(k)
     return _exact_inverse(_fraction_nodes(k, nodes))
@@ -263,13 +308,31 @@ def integer_table(k: int, nodes: Sequence | None = None) -> tuple[tuple[int, ...
     return tuple(table)
 
 
+#: The largest degree of the table path (:func:`inverse_matrix`, :func:`interpolating_control_points` without
+#: nodes). From degree 39 on ``eps64 ||M⁻¹||_∞ > 1``: even a float64 table keeps no correct digit of ``P``.
+MAX_TABLE_DEGREE = 38
+
+
+def _table_degree(k) -> int:
+    k = _degree(k)
+    if k > MAX_TABLE_DEGREE:
+        raise ValueError(
+            f"degree {k} is above MAX_TABLE_DEGREE = {MAX_TABLE_DEGREE}: there eps64 * ||M^-1||_inf > 1, so even "
+            "float64 control points from the table have no correct digit. Use fewer points per curve (a piecewise "
+            "curve), or explicit nodes such as chebyshev_nodes(k) (a solve, checked by condition_number)."
+        )
+    return k
+
+
 def inverse_matrix(k: int, dtype=None) -> jax.Array:
     """``M⁻¹`` for the gem's nodes ``j / k`` as a float array ``(k + 1, k + 1)``, each entry correctly rounded.
 
     Converted from :func:`exact_inverse` (``float(Fraction)`` rounds correctly to float64, then
-    to ``dtype``), so the only error of ``P = M⁻¹ V`` is the rounding of one matrix product.
+    to ``dtype``), so the table itself has only its representation error; see
+    :func:`interpolating_control_points` for what the product ``M⁻¹ V`` then loses. Degrees above
+    :data:`MAX_TABLE_DEGREE` raise ``ValueError``.
     """
-    return jnp.asarray(_inverse_float64(_degree(k)), dtype=dtype or jnp.result_type(float))
+    return jnp.asarray(_inverse_float64(_table_degree(k)), dtype=_float_dtype(dtype))
 
 
 @functools.lru_cache(maxsize=64)
@@ -277,6 +340,18 @@ def _inverse_float64(k: int) -> np.ndarray:
     table = np.array([[float(x) for x in row] for row in exact_inverse(k)])
     table.flags.writeable = False
     return table
+
+
+def table_error_bound(k: int, dtype=None) -> float:
+    """``eps · ||M⁻¹||_∞`` for the gem's nodes ``j / k``: the relative accuracy of the table path.
+
+    ``|P_computed - P| ≲ eps ||M⁻¹||_∞ ||V||_∞`` (each control point is a dot product of a row of ``M⁻¹``
+    with the data, whose terms cancel), and the curve evaluated back at the nodes misses the data by about
+    as much. The bound grows like ``2.7^k``: in float32 it passes ``1e-3`` at degree 11, the warning level
+    ``1e-2`` at degree 14 and 1 at degree 19; in float64 ``1e-2`` at degree 34 and 1 at degree 39.
+    """
+    eps = float(jnp.finfo(_float_dtype(dtype)).eps)
+    return eps * float(np.abs(_inverse_float64(_table_degree(k))).sum(axis=1).max())
 
 
 # --------------------------------------------------------------------------------------------
@@ -304,8 +379,11 @@ def interpolating_control_points(V, nodes=None) -> jax.Array:
     Warns
     -----
     IllConditionedWarning
+        Without ``nodes``: when ``table_error_bound(k, dtype) = eps ||M⁻¹||_∞`` exceeds
+        ``WARN_RELATIVE_ERROR`` (1e-2), i.e. from degree 14 in float32 and from degree 34 in float64 (the
+        degree and dtype are static, so this warning is given under ``jit`` too, when tracing).
         Called eagerly with explicit ``nodes`` whose matrix has ``condition_number(nodes) * eps``
-        above ``WARN_RELATIVE_ERROR`` (1e-2), ``eps`` the machine epsilon of the result: the control
+        above ``WARN_RELATIVE_ERROR``, ``eps`` the machine epsilon of the result: the control
         points may have lost all their accuracy. Near-repeated nodes do this: with nodes
         ``[0, 0.5, 0.5 + 1e-15, 1]`` in float64, ``cond_2(M) ≈ 1.4e15`` and ``P`` reaches ``6.7e14`` for
         data of size 3. Under ``jit`` nothing is checked; call :func:`condition_number` to check.
@@ -313,18 +391,20 @@ def interpolating_control_points(V, nodes=None) -> jax.Array:
     Raises
     ------
     ValueError
-        Shapes that do not match; called eagerly, nodes that repeat (``M`` is singular) or are not
+        Shapes that do not match; bool, float16 or bfloat16 data; without ``nodes``, a degree above
+        :data:`MAX_TABLE_DEGREE` (38); called eagerly, nodes that repeat (``M`` is singular) or are not
         finite. Under ``jit`` repeated nodes give non-finite output (inf or NaN) and NaN nodes NaN.
 
     Notes
     -----
     With the default nodes this is GG III.7 Eq. (5), ``P = M⁻¹ V``, with the exact inverse of
     :func:`inverse_matrix` rounded once to the working precision: a fixed ``O(k²)`` product per
-    coordinate instead of the ``O(k³)`` solve of Eq. (3). Each control point is then a single dot
-    product with correctly rounded weights, so ``P`` is accurate to a few units in the last place
-    of ``max |P|`` whatever ``k``; what the growing condition number of ``M`` (about ``2.6^k``) costs
-    is the cancellation when the curve is evaluated back, not the accuracy of ``P``. No warning is
-    given on this path.
+    coordinate instead of the ``O(k³)`` solve of Eq. (3). Each control point is a single dot
+    product with correctly rounded weights, but its terms cancel: the error is bounded by about
+    ``eps ||M⁻¹||_∞ ||V||_∞`` (:func:`table_error_bound` times ``max |V|``), not by a few ulps of
+    ``max |P|``. For rough data ``max |P|`` is itself near ``||M⁻¹||_∞ ||V||_∞`` and the two agree; for
+    smooth data ``P`` is small and the error is not: for ``V = 1`` (exact ``P = 1``) float32 is off by
+    about ``5e-4`` at degree 12 and by more than 1 at degree 20. Hence the warning above.
 
     With other nodes the system ``M(nodes) P = V`` is solved by LU with partial pivoting
     (``jnp.linalg.solve``), which is differentiable in both ``V`` and the nodes; its relative error
@@ -341,9 +421,18 @@ def interpolating_control_points(V, nodes=None) -> jax.Array:
     V, scalar = _points(V, "V")
     n = V.shape[-2]
     if nodes is None:
+        bound = table_error_bound(n - 1, V.dtype)
+        if bound > WARN_RELATIVE_ERROR:
+            warnings.warn(
+                f"degree {n - 1} in {V.dtype}: the table path is accurate only to about eps * ||M^-1||_inf * max|V| "
+                f"= {bound:.1e} * max|V|, so the control points may have no correct digit. Use float64, fewer "
+                "points per curve (a piecewise curve), or explicit nodes such as chebyshev_nodes(k).",
+                IllConditionedWarning,
+                stacklevel=2,
+            )
         P = _apply_inverse(inverse_matrix(n - 1, V.dtype), V)
     else:
-        nodes = as_float(nodes, "nodes")
+        nodes = _float(nodes, "nodes")
         check_trailing_shape(nodes, (n,), "nodes")
         if is_concrete(nodes):
             _check_nodes(np.asarray(nodes), jnp.result_type(V.dtype, nodes.dtype))
@@ -392,7 +481,8 @@ def condition_number(nodes) -> jax.Array:
     Returns
     -------
     jax.Array, shape ``(...)``
-        ``σ_max(M) / σ_min(M)`` (inf for repeated nodes). ``cond_2(M) · eps`` bounds the relative
+        ``σ_max(M) / σ_min(M)``; exactly ``inf`` when two nodes coincide (``M`` is singular; the singular
+        values alone would give about ``1 / eps``). ``cond_2(M) · eps`` bounds the relative
         error of the control points that :func:`interpolating_control_points` computes by a solve,
         and ``cond_2(M)`` is how much the curve can amplify a relative change in the data at the
         nodes. It grows like ``2.6^k`` for the gem's nodes ``j / k`` (``cond_2 ≈ 458`` at ``k = 8``),
@@ -401,7 +491,13 @@ def condition_number(nodes) -> jax.Array:
         to about ``cond_2 · eps`` relative.
     """
     M = bernstein_matrix(nodes)
-    return jnp.linalg.cond(M)
+    return _cond(M, jnp.asarray(nodes, M.dtype))
+
+
+@jax.jit
+def _cond(M: jax.Array, nodes: jax.Array) -> jax.Array:
+    repeated = jnp.any(jnp.diff(jnp.sort(nodes, axis=-1), axis=-1) == 0, axis=-1)
+    return jnp.where(repeated, jnp.inf, jnp.linalg.cond(M))
 
 
 @jax.jit
@@ -444,7 +540,7 @@ def de_casteljau(P, t) -> jax.Array:
     combinations are no longer convex).
     """
     P, scalar = _points(P, "P")
-    B = _de_casteljau(P, as_float(t, "t"))
+    B = _de_casteljau(P, _float(t, "t"))
     return B[..., 0] if scalar else B
 
 

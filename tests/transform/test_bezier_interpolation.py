@@ -514,3 +514,143 @@ def test_bezier_curves_are_not_unimodal(x64):
     t = jnp.linspace(0.0, 1.0, 20001)
     y = np.asarray(bi.interpolate(jnp.array([0.0, 1.0, -1.0, 1.0, -1.0, 0.0]), t))
     assert int(np.sum(np.diff(np.sign(np.diff(y))) != 0)) == 4
+
+
+# ------------------------------------------------------------------ review of III.7 (issue 9): accuracy of the table path
+
+
+def _inv_norm(k):
+    return float(np.abs(np.array([[float(x) for x in r] for r in bi.exact_inverse(k)])).sum(1).max())
+
+
+def test_table_path_error_on_constant_data_is_bounded_by_eps_times_inverse_norm(x64):
+    # P = M^-1 V for V = 1 is exactly 1 (rows sum to one), so max|P| = 1 whatever k; the error is not a few
+    # ulps of max|P| but up to about eps ||M^-1||_inf ||V||_inf (cancellation inside each dot product).
+    import warnings
+
+    for dtype, k in ((jnp.float32, 8), (jnp.float32, 12), (jnp.float64, 20), (jnp.float64, 30)):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", bi.IllConditionedWarning)  # none of these degrees warns
+            P = np.asarray(bi.interpolating_control_points(jnp.ones(k + 1, dtype)), np.float64)
+        bound = 4 * float(jnp.finfo(dtype).eps) * _inv_norm(k)
+        assert np.max(np.abs(P - 1)) <= bound, (dtype, k)
+    # the float64 degree-30 table is still good to about 1e-4 (the reviewer measured 8e-5)
+    P30 = bi.interpolating_control_points(jnp.ones(31))
+    assert float(jnp.max(jnp.abs(P30 - 1))) < 1e-3
+
+
+def test_table_path_warns_when_eps_times_inverse_norm_exceeds_the_threshold(x64):
+    # eps ||M^-1||_inf > 1e-2 from degree 14 in float32 (7.4e-3 at 13, 2.0e-2 at 14) and from degree 34 in
+    # float64 (4.1e-3 at 33, 1.1e-2 at 34).
+    import warnings
+
+    for dtype, last_ok in ((jnp.float32, 13), (jnp.float64, 33)):
+        eps = float(jnp.finfo(dtype).eps)
+        assert eps * _inv_norm(last_ok) <= bi.WARN_RELATIVE_ERROR < eps * _inv_norm(last_ok + 1)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", bi.IllConditionedWarning)
+            bi.interpolating_control_points(jnp.ones(last_ok + 1, dtype))
+        with pytest.warns(bi.IllConditionedWarning, match=r"\|\|M\^-1\|\|"):
+            bi.interpolating_control_points(jnp.ones(last_ok + 2, dtype))
+        assert float(bi.table_error_bound(last_ok + 1, dtype)) == pytest.approx(eps * _inv_norm(last_ok + 1), rel=1e-12)
+    # the reviewer's case: sin data, float32, degree 20: the curve misses the data by far more than 1e-2
+    k = 20
+    V = jnp.sin(3.0 * bi.equispaced_nodes(k, jnp.float32))
+    with pytest.warns(bi.IllConditionedWarning):
+        P = bi.interpolating_control_points(V)
+    assert float(jnp.max(jnp.abs(bi.de_casteljau(P, bi.equispaced_nodes(k, jnp.float32)) - V))) > 1e-2
+
+
+def test_table_path_degree_is_capped(x64):
+    # beyond MAX_TABLE_DEGREE even float64 keeps no correct digit (eps64 ||M^-1||_inf > 1 from degree 39), and
+    # the exact Gauss-Jordan inverse would take seconds: refuse at once instead.
+    import time
+
+    assert bi.MAX_TABLE_DEGREE == 38
+    assert float(jnp.finfo(jnp.float64).eps) * _inv_norm(38) < 1
+    t0 = time.perf_counter()
+    for n in (40, 61):
+        with pytest.raises(ValueError, match="MAX_TABLE_DEGREE|degree"):
+            bi.interpolating_control_points(jnp.ones(n))
+    with pytest.raises(ValueError, match="degree"):
+        bi.inverse_matrix(39)
+    assert time.perf_counter() - t0 < 1.0
+    # the solve path (any nodes) is not capped by the table
+    assert bi.interpolating_control_points(jnp.ones(41), bi.chebyshev_nodes(40)).shape == (41,)
+
+
+@pytest.mark.parametrize("low", [jnp.float16, jnp.bfloat16])
+def test_low_precision_floats_are_rejected(low):
+    V = jnp.ones(13, low)
+    with pytest.raises(ValueError, match="float32 or float64"):
+        bi.interpolating_control_points(V)
+    with pytest.raises(ValueError, match="float32 or float64"):
+        bi.interpolating_control_points(jnp.ones(4), jnp.array([0.0, 0.3, 0.6, 1.0], low))
+    with pytest.raises(ValueError, match="float32 or float64"):
+        bi.de_casteljau(jnp.ones((4, 2), low), 0.5)
+    with pytest.raises(ValueError, match="float32 or float64"):
+        bi.de_casteljau(jnp.ones((4, 2)), jnp.asarray(0.5, low))
+    with pytest.raises(ValueError, match="float32 or float64"):
+        bi.bernstein_basis(3, jnp.asarray([0.5], low))
+    with pytest.raises(ValueError, match="float32 or float64"):
+        bi.hodograph(jnp.ones(4, low))
+    with pytest.raises(ValueError, match="float32 or float64"):
+        bi.equispaced_nodes(3, low)
+
+
+def test_condition_number_of_repeated_nodes_is_inf(x64):
+    assert float(bi.condition_number(jnp.array([0.0, 0.5, 0.5, 1.0]))) == np.inf
+    assert float(jax.jit(bi.condition_number)(jnp.array([0.0, 1.0, 0.5, 1.0]))) == np.inf  # unsorted, under jit
+    c = np.asarray(bi.condition_number(jnp.array([[0.0, 0.5, 0.5, 1.0], [0.0, 0.3, 0.6, 1.0]])))
+    assert c[0] == np.inf and np.isfinite(c[1])
+    assert np.isfinite(float(bi.condition_number(jnp.array([0.0, 0.5, 0.5 + 1e-15, 1.0]))))
+
+
+def test_bad_degrees_and_inputs_are_rejected(x64):
+    t = jnp.array([0.25, 0.5])
+    for k in (3.0, True, np.float64(3.0), np.bool_(True), "3"):
+        with pytest.raises(ValueError, match="integer"):
+            bi.bernstein_basis(k, t)
+        with pytest.raises(ValueError, match="integer"):
+            bi.exact_inverse(k)
+    assert bi.bernstein_basis(np.int64(3), t).shape == (2, 4)  # NumPy integers are fine
+    with pytest.raises(ValueError, match="bool"):
+        bi.interpolating_control_points(jnp.array([True, False, True]))
+    with pytest.raises(ValueError, match="bool"):
+        bi.de_casteljau(jnp.ones(3), True)
+    with pytest.raises(ValueError, match="exact rationals"):
+        bi.exact_inverse(2, [0, 0.1, 1])  # a binary float: 0.1 is not 1/10
+    with pytest.raises(ValueError, match="exact rationals"):
+        bi.exact_inverse(1, [0, np.float64(0.5)])
+    with pytest.raises(ValueError, match="finite|exact rationals"):
+        bi.exact_inverse(1, ["0", "inf"])
+    with pytest.raises(ValueError, match="finite|exact rationals"):
+        bi.exact_inverse(1, [0, float("inf")])
+    with pytest.raises(ValueError, match="floating dtype"):
+        bi.equispaced_nodes(3, jnp.int32)
+    with pytest.raises(ValueError, match="floating dtype"):
+        bi.chebyshev_nodes(3, jnp.int32)
+    # what must keep working
+    assert bi.exact_inverse(2, [0, Fraction(1, 3), "1"])[1][1] == Fraction(9, 4)
+    assert bi.equispaced_nodes(3, jnp.float32).dtype == jnp.float32
+
+
+def test_subdivision_by_de_casteljau(x64):
+    # GG III.7, p. 133: Bézier curves are easy to subdivide. The first points of de Casteljau's rounds at s are
+    # the control points of B on [0, s], the last points (reversed) those of B on [s, 1].
+    def halves(P, s):
+        left, right, level = [P[0]], [P[-1]], P
+        for _ in range(P.shape[0] - 1):
+            level = (1 - s) * level[:-1] + s * level[1:]
+            left.append(level[0])
+            right.append(level[-1])
+        return np.stack(left), np.stack(right[::-1])
+
+    u = np.linspace(0.0, 1.0, 7)
+    for k, s in ((1, 0.5), (9, 0.77)):
+        P = np.asarray(jax.random.normal(jax.random.key(k), (k + 1, 2)))
+        L, R = halves(P, s)
+        both = bi.de_casteljau(jnp.stack([L, R, P, P])[:, None], jnp.stack([u, u, s * u, s + (1 - s) * u]))
+        np.testing.assert_allclose(both[0], both[2], atol=1e-12)
+        np.testing.assert_allclose(both[1], both[3], atol=1e-12)
+        np.testing.assert_allclose(L[-1], R[0], atol=1e-15)
