@@ -364,6 +364,20 @@ def test_constant_force_gives_a_parabola(dtype):
 # jit, vmap, dtypes, gradients
 
 
+@functools.partial(jax.jit, static_argnames=("method", "semantics"))
+def _batched_runs(s0, M, I, method, semantics):
+    """The batched run and, with ``semantics``, the vmapped and the single-body runs: one compilation per
+    (dtype, method) instead of three jitted runs plus the eager energy and norm kernels."""
+    run = functools.partial(rb.simulate, h=0.01, n_steps=100, method=method, save_every=10)
+    batched = run(s0, mass=M, inertia_body=I)
+    out = dict(batched=batched, E=rb.kinetic_energy(batched, M[:, None], I[:, None]),
+               qnorm=jnp.linalg.norm(batched.q, axis=-1))
+    if semantics:  # the batch semantics: batched run == vmap of single runs == one body alone
+        out["mapped"] = jax.vmap(lambda s, m, i: run(s, mass=m, inertia_body=i))(s0, M, I)
+        out["one"] = run(jax.tree.map(lambda a: a[7], s0), mass=M[7], inertia_body=I[7])
+    return out
+
+
 def test_batched_simulation_equals_per_body_and_vmap(dtype):
     B = 64
     rng = np.random.default_rng(0)
@@ -377,20 +391,17 @@ def test_batched_simulation_equals_per_body_and_vmap(dtype):
     tol = 2e-5 if dtype == jnp.float32 else 1e-12
     # (split4 in float32 is covered by the parabola test; one compile fewer here.)
     for method in ("rk4",) if dtype == jnp.float32 else ("rk4", "split4"):
-        run = functools.partial(SIM, h=0.01, n_steps=100, method=method, save_every=10)
-        batched = run(s0, mass=M, inertia_body=I)
+        out = _batched_runs(s0, M, I, method=method, semantics=method == "rk4")
+        batched, E = out["batched"], out["E"]
         assert batched.q.shape == (B, 11, 4) and batched.q.dtype == dtype
-        E = rb.kinetic_energy(batched, M[:, None], I[:, None])
         assert E.shape == (B, 11)
         np.testing.assert_allclose(E, np.broadcast_to(E[:, :1], E.shape), rtol=5e-4 if dtype == jnp.float32 else 1e-6)
-        np.testing.assert_allclose(jnp.linalg.norm(batched.q, axis=-1), 1.0, atol=5e-7 if dtype == jnp.float32 else 1e-14)
+        np.testing.assert_allclose(out["qnorm"], 1.0, atol=5e-7 if dtype == jnp.float32 else 1e-14)
         np.testing.assert_array_equal(batched.L, jnp.broadcast_to(s0.L[:, None], batched.L.shape))
         if method == "rk4":  # the batch semantics: batched run == vmap of single runs == one body alone
-            mapped = jax.vmap(lambda s, m, i: run(s, mass=m, inertia_body=i))(s0, M, I)
-            for a, b in zip(batched, mapped):
+            for a, b in zip(batched, out["mapped"]):
                 np.testing.assert_allclose(a, b, atol=tol)
-            one = run(jax.tree.map(lambda a: a[7], s0), mass=M[7], inertia_body=I[7])
-            for a, b in zip(one, batched):
+            for a, b in zip(out["one"], batched):
                 np.testing.assert_allclose(a, b[7], atol=tol)
 
 
