@@ -16,6 +16,7 @@ claims:
     tests:
       - tests/transform/test_affine_decomposition.py::test_reconstruction_and_factor_properties
       - tests/transform/test_affine_decomposition.py::test_adversarial_matrices
+      - tests/transform/test_affine_decomposition.py::test_entries_near_the_overflow_threshold_scale_exactly
     section: The gem's claims, checked
   - id: iii-3-gram-schmidt-factors
     page: 109
@@ -40,14 +41,14 @@ claims:
   - id: iii-3-printed-gram-schmidt-numerics
     page: 109
     source: gem
-    claim: The printed (classical) Gram–Schmidt formulas produce the rotation $R$ of the factorisation.
-    status: corrected
-    correction: >-
-      Only in exact arithmetic. In floating point the classical formulas give a frame orthogonal only to about
-      $\varepsilon\kappa(L)^2$ (modified Gram–Schmidt: $\varepsilon\kappa$), useless in float32 beyond
-      $\kappa \approx 10^{3.5}$, and the world-axis product $H_2 H_1 R S$ then misses $L$ by more than $10^{-3}$ at
-      $\kappa \approx 3\cdot 10^7$ in float64 (the local product $R N S$ still holds). Householder QR, the module's
-      default, gives a rotation to rounding error for every $\kappa$.
+    claim: >-
+      The printed (classical) Gram–Schmidt formulas produce the rotation $R$ of the factorisation. The gem makes no
+      floating-point claim and the formulas are exact; the caveat shown in the section: in floating point the
+      classical frame is orthogonal only to about $\varepsilon\kappa(L)^2$ in the worst case (modified:
+      $\varepsilon\kappa$; in float32 the bound reaches 1 at $\kappa \approx 3\cdot 10^3$), and the world-axis product
+      $H_2 H_1 R S$ then misses $L$ (by more than $10^{-3}$ at $\kappa \approx 3\cdot 10^7$ in float64) while
+      $R N S$ still holds; Householder QR, the module's default, gives a rotation to rounding error.
+    status: confirmed
     tests:
       - tests/transform/test_affine_decomposition.py::test_orthogonality_loss_classical_vs_modified_vs_householder
       - tests/transform/test_affine_decomposition.py::test_world_axis_product_needs_an_orthogonal_frame
@@ -120,19 +121,20 @@ claims:
     tests:
       - tests/transform/test_affine_decomposition.py::test_rank2_exact_rational
       - tests/transform/test_affine_decomposition.py::test_rank2_factor_properties
+      - tests/transform/test_affine_decomposition.py::test_rank2_without_pivoting_refuses_parallel_u_and_v
     section: The gem's claims, checked
   - id: iii-3-rank2-independent
     page: 113
     source: gem
-    claim: For rank 2, without loss of generality $u$ and $v$ are linearly independent.
-    status: corrected
-    correction: >-
-      When they are not (for example $v = 2u$) the columns must be permuted first, which adds a permutation
-      factor; `decompose_linear_rank2(pivot=True)` does this and returns it. Without it $s_2$ is a rounding error
-      and the shear meaningless.
+    claim: >-
+      For rank 2, "for simplicity" $u$ and $v$ may be taken linearly independent. Confirmed as the gem states it:
+      otherwise the columns are permuted first, a permutation factor that the gem leaves implicit;
+      `decompose_linear_rank2(pivot=True)` does this and returns it, and `pivot=False` refuses parallel $u, v$.
+    status: confirmed
     tests:
       - tests/transform/test_affine_decomposition.py::test_rank2_pivoting_when_u_parallel_to_v
-    section: Errata
+      - tests/transform/test_affine_decomposition.py::test_rank2_without_pivoting_refuses_parallel_u_and_v
+    section: The gem's claims, checked
   - id: iii-3-rank2-s0
     page: 114
     source: gem
@@ -187,10 +189,12 @@ claims:
       orthogonal projection and one translation (ranks 0 and 1 being "essentially trivial", p. 112).
     status: refuted
     correction: >-
-      Only rank 2 is derived, and the listed factors cannot give anything else: nonzero scales, shears, rotations
-      and translations are invertible and an orthogonal projection onto a plane has rank 2, so the product has rank
-      exactly 2. Rank 1 needs a projection onto a line (exercise on the rank-1 case), rank 0 is the zero map, and
-      the gem's formulas divide by $s_2 = 0$ there.
+      Only rank 2 is derived. With nonzero scales the listed factors give rank exactly 2 (scales, shears,
+      rotations and translations are invertible, an orthogonal projection onto a plane has rank 2). A zero scale
+      does not rescue rank 1: the scale acts first, so with $S = \mathrm{diag}(s_1, 0, 1)$ the kernel contains a
+      coordinate axis and only the maps $p \mapsto (p\cdot b)\,a$ with $b$ orthogonal to that axis are reached, not
+      a general rank-1 map; rank 0 is reached with $s_1 = s_2 = 0$. The gem's formulas divide by $s_2 = 0$ in both
+      cases; a general rank-1 map needs a projection onto a line (exercise on the rank-1 case).
     tests:
       - tests/transform/test_affine_decomposition.py::test_the_singular_affine_factors_have_rank_two
       - tests/transform/test_affine_decomposition.py::test_rank2_rejects_other_ranks

@@ -93,6 +93,27 @@ def _np_col_norms(A):
     return m[..., 0, :] * np.linalg.norm(A / m, axis=-2)
 
 
+def _pow2_exponent(L):
+    """Per matrix, the ``e`` with ``max |L_ij| = m 2^e``, ``0.5 <= m < 1`` (``0`` for a zero or non-finite matrix),
+    held constant for differentiation: ``L 2^-e`` is exact and its entries lie in ``[-1, 1]``."""
+    m = jax.lax.stop_gradient(jnp.max(jnp.abs(L), axis=(-2, -1)))
+    _, e = jnp.frexp(jnp.where(jnp.isfinite(m) & (m > 0), m, 1.0))
+    return e
+
+
+def _times_pow2(x, e):
+    """``x 2^e`` for integer ``e`` (broadcast against ``x``), exact unless the result leaves the normal range.
+
+    Written as two multiplications by normal powers of two (``2^±1024`` itself is not a normal float64, nor
+    ``2^±128`` a float32) rather than with ``jnp.ldexp``, whose derivative with respect to ``x`` is wrong at
+    ``x = 0`` (it returned 1 for ``d ldexp(x, -1) / dx`` there).
+    """
+    e = jax.lax.stop_gradient(e)
+    h = e // 2
+    one = jnp.ones((), dtype=x.dtype)
+    return x * jnp.ldexp(one, h) * jnp.ldexp(one, e - h)
+
+
 def _linear(L, name="L") -> jax.Array:
     L = as_float(L, name)
     check_trailing_shape(L, (3, 3), name)
@@ -281,10 +302,15 @@ def _decompose_linear_rowvec(Lrow, method="householder", mirror="z"):
     Returns ``(Rrow, U, s, H1, H2, tan_theta, tan_psi, r_star)``: ``Rrow`` has the rows ``u*, v*, w*``
     (a rotation), ``U`` is the triangular factor (``Lrow = U.T @ Rrow``) and ``s = diag(U)``.
     """
-    Rrow, U = _orthogonalize_rowvec(Lrow, method)
+    # Factor Lrow 2^-e (exact, largest entry in [0.5, 1)): the rotation, shears and tangents do not depend on the
+    # scale of L, and U would over- or underflow in intermediate steps (Householder's norms, the products
+    # (w·u*) u*) long before the entries of L do. Only the scales are multiplied back by 2^e.
+    e = _pow2_exponent(Lrow)
+    Rrow, U = _orthogonalize_rowvec(_times_pow2(Lrow, -e[..., None, None]), method)
     Rrow, U = _mirror_rowvec(Rrow, U, mirror)
     H1, H2, tan_theta, tan_psi, r_star = _goldman_shears_rowvec(Rrow, U)
-    s = jnp.diagonal(U, axis1=-2, axis2=-1)
+    s = _times_pow2(jnp.diagonal(U, axis1=-2, axis2=-1), e[..., None])
+    U = _times_pow2(U, e[..., None, None])
     return Rrow, U, s, H1, H2, tan_theta, tan_psi, r_star
 
 
@@ -303,12 +329,26 @@ def _raise_if_singular(scale, L):
     with np.errstate(invalid="ignore", over="ignore"):
         col = _np_col_norms(Ln)
         tol = 64 * np.finfo(Ln.dtype).eps * col
-        bad = np.isfinite(Ln).all((-2, -1)) & ~np.all(sn > tol, axis=-1)
+        finite = np.isfinite(Ln).all((-2, -1))
+        over = finite & ~np.isfinite(sn).all(-1)
+        bad = finite & ~np.all(sn > tol, axis=-1)
+    if np.any(over):
+        raise ValueError(
+            f"a scale of L overflows ({np.abs(np.asarray(scale))[over][0]}): a column norm of L exceeds the largest "
+            f"{Ln.dtype} ({np.finfo(Ln.dtype).max:.3g}); divide L by a power of two first and multiply the scales by it"
+        )
     if np.any(bad):
         idx = np.argwhere(bad)[0]
         sb, cb = sn[tuple(idx)], col[tuple(idx)]
         i = int(np.argmin(np.where(sb > tol[tuple(idx)], np.inf, sb / np.where(cb > 0, cb, 1.0))))
         where = f" (matrix {tuple(int(k) for k in idx)} of the batch)" if bad.ndim else ""
+        Lb = Ln[tuple(idx)]
+        tiny = np.finfo(Ln.dtype).tiny
+        if np.any((Lb != 0) & (np.abs(Lb) < tiny)):
+            raise ValueError(
+                f"L has subnormal entries (nonzero, below {tiny:.3g}){where}: XLA on CPU flushes them to zero, "
+                f"which leaves s{i + 1} = {sb[i]:.3g}; multiply L by a power of two first and divide the scales by it"
+            )
         raise ValueError(
             f"L is singular to working precision{where}: the Gram-Schmidt length s{i + 1} = {sb[i]:.3g} is at most "
             f"64 eps |column {i + 1}| = {64 * np.finfo(Ln.dtype).eps * cb[i]:.3g}, so column {i + 1} is a "
@@ -370,7 +410,9 @@ def decompose_linear(L, *, method: str = "householder", mirror: str = "z") -> Li
     ``g = 0`` (a kink and a jump; there ``r_star = u*`` and JAX returns the zero subgradient of
     ``tan_psi``); ``h2`` is built from ``g/s3`` directly and stays smooth. Lengths are computed
     without squaring the raw entries, so ``c L`` factors exactly like ``L`` (scales times ``c``) for any
-    ``c`` that keeps the entries finite and normal (``1e-300`` to ``1e300`` in float64).
+    ``c`` that keeps the entries finite and normal (``1e-300`` to ``1.7e308`` in float64): ``L`` is factored as
+    ``L 2^-e`` with its largest entry in ``[0.5, 1)``, exactly, and only the scales are multiplied by ``2^e``.
+    Subnormal entries (below ``2.2e-308``, or ``1.2e-38`` in float32) are flushed to zero by XLA on CPU.
 
     Examples
     --------
@@ -390,12 +432,63 @@ def decompose_linear(L, *, method: str = "householder", mirror: str = "z") -> Li
 def _decompose_linear_core(L, method, mirror) -> LinearFactors:
     # One compiled program per (shape, dtype, method, mirror): eager calls do not pay op-by-op dispatch.
     Rrow, U, s, H1, H2, tan_theta, tan_psi, r_star = _decompose_linear_rowvec(jnp.swapaxes(L, -1, -2), method, mirror)
-    shear = jnp.stack([U[..., 0, 1] / s[..., 1], U[..., 0, 2] / s[..., 2], U[..., 1, 2] / s[..., 2]], -1)
+    # the shear from U / 2^e (the ratios are exact to rounding and never overflow)
+    e = _pow2_exponent(L)[..., None, None]
+    Ue = _times_pow2(U, -e)
+    shear = jnp.stack([Ue[..., 0, 1] / Ue[..., 1, 1], Ue[..., 0, 2] / Ue[..., 2, 2], Ue[..., 1, 2] / Ue[..., 2, 2]], -1)
     t = lambda X: jnp.swapaxes(X, -1, -2)  # noqa: E731  (row-vector matrix -> column-vector matrix)
     return LinearFactors(s, t(Rrow), shear, t(H1), t(H2), tan_theta, tan_psi, r_star)
 
 
-def compose_linear(scale, shear, rotation) -> jax.Array:
+def _rotation_matrix(rotation, quaternion, dtype):
+    """The rotation argument of the compose functions as a ``(..., 3, 3)`` matrix, checked outside jit.
+
+    ``quaternion`` (``(..., 4)``, ``(w, x, y, z)``, normalised) or ``rotation``: a ``(..., 3, 3)`` matrix, or for
+    backward compatibility a ``(..., 4)`` quaternion. A ``rotation`` whose trailing shape is ``(4, 4)`` is
+    ambiguous (four quaternions, or one homogeneous rotation matrix?): it is read as quaternions, except that
+    one that looks like a homogeneous matrix (last row and column ``(0, 0, 0, 1)``) is refused.
+    """
+    if quaternion is not None:
+        if rotation is not None:
+            raise ValueError("pass the rotation either as rotation= or as quaternion=, not both")
+        q = as_float(quaternion, "quaternion")
+        check_trailing_shape(q, (4,), "quaternion")
+    elif rotation is None:
+        return jnp.eye(3, dtype=dtype)
+    else:
+        R = as_float(rotation, "rotation")
+        if R.ndim == 0 or R.shape[-1] != 4:
+            check_trailing_shape(R, (3, 3), "rotation")
+            if is_concrete(R):
+                Rn = np.asarray(R, dtype=np.float64)
+                tol = float(np.sqrt(np.finfo(np.asarray(R).dtype).eps))
+                with np.errstate(invalid="ignore"):
+                    orth = np.abs(np.swapaxes(Rn, -1, -2) @ Rn - np.eye(3)).max((-2, -1))
+                    det = np.linalg.det(Rn)
+                finite = np.isfinite(Rn).all((-2, -1))
+                if np.any(finite & (orth > tol)):
+                    raise ValueError(f"rotation must be orthogonal: |R^T R - I| = {orth[finite].max():.3g} > {tol:.3g}")
+                if np.any(finite & (det < 0)):
+                    raise ValueError("rotation must be a proper rotation (det R = +1), got det R = -1; put the "
+                                     "reflection into the sign of a scale")
+            return R
+        if R.ndim >= 2 and R.shape[-2] == 4 and is_concrete(R):
+            Rn = np.asarray(R)
+            e4 = np.array([0.0, 0.0, 0.0, 1.0])
+            if np.any(np.all(Rn[..., 3, :] == e4, -1) & np.all(Rn[..., :, 3] == e4, -1)):
+                raise ValueError(
+                    "rotation of shape (..., 4, 4) looks like a homogeneous 4 x 4 matrix, but a trailing 4 is read "
+                    "as quaternions: pass rotation=M[..., :3, :3] for a matrix, or quaternions as quaternion="
+                )
+        q = R
+    if is_concrete(q):
+        qn = np.asarray(q)
+        if np.any(np.all(qn == 0, axis=-1)):
+            raise ValueError("a rotation quaternion is zero: it has no direction to normalise")
+    return _to_matrix(q)
+
+
+def compose_linear(scale, shear, rotation=None, *, quaternion=None) -> jax.Array:
     """Inverse of :func:`decompose_linear`: ``rotation @ local_shear_matrix(shear) @ diag(scale)``.
 
     Parameters
@@ -403,18 +496,25 @@ def compose_linear(scale, shear, rotation) -> jax.Array:
     scale : (..., 3)
     shear : (..., 3)
         ``(xy, xz, yz)``.
-    rotation : (..., 3, 3) rotation matrix, or (..., 4) unit quaternion ``(w, x, y, z)``.
+    rotation : (..., 3, 3) rotation matrix, optional
+        Default the identity. For backward compatibility a ``(..., 4)`` array is read as unit quaternions;
+        prefer ``quaternion=``. A trailing ``(4, 4)`` that looks like a homogeneous matrix is refused.
+    quaternion : (..., 4), optional
+        The rotation as a quaternion ``(w, x, y, z)``; ``q / |q|`` is used.
 
     Returns
     -------
     (..., 3, 3) column-vector matrix; the batch shapes broadcast.
+
+    Raises
+    ------
+    ValueError
+        Bad shapes; both ``rotation`` and ``quaternion``; outside ``jit``, a rotation matrix that is not
+        orthogonal to ``sqrt(eps)`` or has ``det < 0``, or a zero quaternion.
     """
     s = as_float(scale, "scale")
     check_trailing_shape(s, (3,), "scale")
-    R = as_float(rotation, "rotation")
-    if R.ndim >= 1 and R.shape[-1] == 4:
-        R = _to_matrix(R)
-    check_trailing_shape(R, (3, 3), "rotation")
+    R = _rotation_matrix(rotation, quaternion, s.dtype)
     h = as_float(shear, "shear")
     check_trailing_shape(h, (3,), "shear")
     return _compose_linear_core(s, h, R)
@@ -481,7 +581,8 @@ def decompose_linear_rank2(L, *, pivot: bool = True, rtol=None) -> Rank2Factors:
     pivot : bool
         The gem assumes that the first two columns ``u, v`` are independent. With ``pivot=True``
         (default) the pair of columns with the largest cross product is used instead and the
-        permutation is returned; with ``False`` the columns are taken in order.
+        permutation is returned; with ``False`` the columns are taken in order, and outside ``jit`` ``u``
+        and ``v`` must be independent (``s2 > rtol |v|``, else ``ValueError``).
     rtol : float, optional
         Outside ``jit``, raise ``ValueError`` unless the rank is 2 to this relative tolerance
         (``σ3 <= rtol σ1 < σ2``; default ``1000 eps``).
@@ -514,6 +615,19 @@ def decompose_linear_rank2(L, *, pivot: bool = True, rtol=None) -> Rank2Factors:
         if np.any(bad):
             first = ", ".join(f"{x:.3g}" for x in sv[bad][0])
             raise ValueError(f"L must have rank 2 (σ3 <= {tol:.3g}·σ1 < σ2); got singular values ({first})")
+        if not pivot:
+            # the gem's assumption: u and v independent, s2 = |u × v| / |u| > tol |v| (on the unit columns)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                uv = np.swapaxes(Ln[..., :, :2], -1, -2)
+                n = np.linalg.norm(uv / np.max(np.abs(uv), axis=-1, keepdims=True), axis=-1, keepdims=True)
+                uh = uv / np.max(np.abs(uv), axis=-1, keepdims=True) / n
+                sin = np.linalg.norm(np.cross(uh[..., 0, :], uh[..., 1, :]), axis=-1)
+            par = finite & ~(sin > tol)
+            if np.any(par):
+                raise ValueError(
+                    f"with pivot=False the first two columns u, v must be independent, but they are parallel to "
+                    f"working precision (|u* × v/|v|| = {sin[par].ravel()[0]:.3g} <= {tol:.3g}); use pivot=True"
+                )
     return _rank2_core(L, bool(pivot))
 
 
@@ -585,7 +699,7 @@ def _affine_blocks(M):
     if M.shape[-2] == 4 and is_concrete(M):
         last = np.asarray(M[..., 3, :])
         want = np.array([0.0, 0.0, 0.0, 1.0])
-        if not np.all((last == want) | np.isnan(last)):
+        if not np.all(last == want):
             raise ValueError(
                 "M is not affine: its last row must be (0, 0, 0, 1); "
                 "use gems.transform.projective_decomposition for projective maps"
@@ -602,8 +716,8 @@ def decompose_affine(M, *, method: str = "householder", mirror: str = "z") -> Af
     ----------
     M : array_like, shape (..., 4, 4) or (..., 3, 4)
         Homogeneous column-vector matrices ``[[L, t], [0, 0, 0, 1]]`` (the last row may be omitted).
-        Outside ``jit`` a last row other than ``(0, 0, 0, 1)`` raises ``ValueError``; under ``jit`` it
-        is ignored.
+        Outside ``jit`` a last row other than ``(0, 0, 0, 1)`` (NaN included) raises ``ValueError``; under
+        ``jit`` it is ignored.
     method, mirror
         As in :func:`decompose_linear`. ``mirror="xyz"`` reproduces the sign convention of
         Thomas's *unmatrix* (all scales negative when ``det L < 0``).
@@ -630,7 +744,7 @@ def decompose_affine(M, *, method: str = "householder", mirror: str = "z") -> Af
 _quaternion = jax.jit(quat.from_matrix)
 
 
-def compose_affine(scale, shear=None, rotation=None, translation=None) -> jax.Array:
+def compose_affine(scale, shear=None, rotation=None, translation=None, *, quaternion=None) -> jax.Array:
     """Inverse of :func:`decompose_affine`: the homogeneous ``4 × 4`` matrix ``T @ R @ N @ S``.
 
     Parameters
@@ -639,28 +753,30 @@ def compose_affine(scale, shear=None, rotation=None, translation=None) -> jax.Ar
         Signed scales. An ``AffineFactors`` supplies every argument (its rotation *matrix* is used).
     shear : (..., 3), optional
         ``(xy, xz, yz)``; default no shear.
-    rotation : (..., 3, 3) matrix or (..., 4) unit quaternion ``(w, x, y, z)``, optional
-        Default the identity. A quaternion need not be exactly unit: ``q / |q|`` is used, as in
-        :func:`gems.transform.quaternion.to_matrix`.
+    rotation : (..., 3, 3) matrix, optional
+        Default the identity. For backward compatibility a ``(..., 4)`` array is read as quaternions (prefer
+        ``quaternion=``); a trailing ``(4, 4)`` that looks like a homogeneous matrix is refused.
     translation : (..., 3), optional
         Default zero.
+    quaternion : (..., 4), optional
+        The rotation as a quaternion ``(w, x, y, z)``. It need not be exactly unit: ``q / |q|`` is used, as in
+        :func:`gems.transform.quaternion.to_matrix`; a zero quaternion raises (outside ``jit``).
 
     Returns
     -------
     (..., 4, 4) column-vector matrix; batch shapes broadcast.
     """
     if isinstance(scale, AffineFactors):
-        if shear is not None or rotation is not None or translation is not None:
+        if shear is not None or rotation is not None or translation is not None or quaternion is not None:
             raise ValueError("pass either an AffineFactors or separate components, not both")
         f = scale
         scale, shear, rotation, translation = f.scale, f.shear, f.rotation, f.translation
     s = as_float(scale, "scale")
     check_trailing_shape(s, (3,), "scale")
     shear = jnp.zeros_like(s) if shear is None else shear
-    rotation = jnp.eye(3, dtype=s.dtype) if rotation is None else rotation
     translation = jnp.zeros_like(s) if translation is None else as_float(translation, "translation")
     check_trailing_shape(translation, (3,), "translation")
-    return _compose_affine_core(s, shear, compose_linear(s, shear, rotation), translation)
+    return _compose_affine_core(s, shear, compose_linear(s, shear, rotation, quaternion=quaternion), translation)
 
 
 @jax.jit
@@ -681,5 +797,11 @@ def orthogonalize(L, *, method: str = "householder") -> tuple[jax.Array, jax.Arr
     """
     _check_method(method, "z")
     L = _linear(L)
-    Rrow, U = _orthogonalize_rowvec(jnp.swapaxes(L, -1, -2), method)
-    return jnp.swapaxes(Rrow, -1, -2), U
+    return _orthogonalize_core(L, method)
+
+
+@functools.partial(jax.jit, static_argnums=(1,))
+def _orthogonalize_core(L, method):
+    e = _pow2_exponent(L)[..., None, None]
+    Rrow, U = _orthogonalize_rowvec(_times_pow2(jnp.swapaxes(L, -1, -2), -e), method)
+    return jnp.swapaxes(Rrow, -1, -2), _times_pow2(U, e)

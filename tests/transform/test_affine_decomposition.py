@@ -40,6 +40,11 @@ def drank2(L, pivot=True):
 compose_linear = ad.compose_linear
 
 
+def rns(f):
+    """R N S from the factors, also for a non-orthogonal R (which compose_linear refuses outside jit)."""
+    return np.asarray(f.rotation @ ad.local_shear_matrix(f.shear) * f.scale[..., None, :])
+
+
 # ---------------------------------------------------------------------------------------------
 # helpers: random matrices, exact rational arithmetic, an independent port of Thomas's unmatrix
 
@@ -421,7 +426,7 @@ def test_orthogonality_loss_classical_vs_modified_vs_householder(x64):
 def test_adversarial_matrices(x64, L):
     for mirror in ad.MIRRORS:
         f = ad.decompose_linear(L, mirror=mirror)  # eager: the singularity check must let these through
-        assert rel_err(ad.compose_linear(f.scale, f.shear, f.rotation), L) < 1e-14
+        assert rel_err(rns(f), L) < 1e-14  # R need not be orthogonal here (compose_linear would refuse it)
         R = np.asarray(f.rotation)
         np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-14)
         assert np.linalg.det(R) > 0
@@ -799,7 +804,7 @@ def test_world_axis_product_needs_an_orthogonal_frame(x64):
     L = np.array([[1.0, 1.0, 1.0], [1e-7, 0.0, 0.0], [0.0, 1e-7, 0.0]])
     for method in ad.METHODS:
         f = dlin(L, method)
-        assert np.max(np.abs(np.asarray(compose_linear(f.scale, f.shear, f.rotation)) - L)) < 1e-14
+        assert np.max(np.abs(np.asarray(rns(f)) - L)) < 1e-14
         world = np.max(np.abs(f.h2 @ f.h1 @ f.rotation * f.scale[None, :] - L))
         if method == "householder":
             assert world < 1e-14
@@ -828,3 +833,119 @@ def test_the_singular_affine_factors_have_rank_two(x64):
     # and the module refuses a rank-1 map instead of returning such factors (eagerly)
     with pytest.raises(ValueError, match="rank 2"):
         ad.decompose_linear_rank2(np.outer([1.0, 2.0, -1.0], [0.5, 0.5, 1.0]))
+
+
+# ---------------------------------------------------------------------------------------------
+# review of the chapter (B+): regressions, each failed on the code before its fix
+
+
+L_REVIEW = np.array([[1.2, -0.1, 0.2], [0.8, 1.1, 0.2], [-0.2, 0.1, 0.6]])
+
+
+@pytest.mark.parametrize("c", [3e307, 1e308])
+def test_entries_near_the_overflow_threshold_scale_exactly(x64, c):
+    """Regression: at 3e307 Householder returned scales off by 0.12, shears off by 0.59 and a 'rotation' with
+    |R^T R - I| = 0.32 (at 1e308 infinite shears); classical and modified at 6e307 returned zero shears. The core
+    now factors L 2^-e (exact) and multiplies the scales by 2^e."""
+    B = L_REVIEW / np.abs(L_REVIEW).max()  # largest entry 1: c B is finite
+    for method in ad.METHODS:
+        ref = dlin(B, method)
+        f = jax.tree.map(np.asarray, ad.decompose_linear(c * B, method=method))
+        np.testing.assert_allclose(f.scale / c, ref.scale, rtol=1e-14, err_msg=method)
+        for key in ("rotation", "shear", "h1", "h2", "tan_theta", "tan_psi", "r_star"):
+            np.testing.assert_allclose(getattr(f, key), getattr(ref, key), rtol=1e-13, atol=1e-14, err_msg=key)
+        Q, U = (np.asarray(x) for x in ad.orthogonalize(c * B, method=method))
+        np.testing.assert_allclose(Q.T @ Q, np.eye(3), atol=1e-13)
+        np.testing.assert_allclose(U / c, np.asarray(ad.orthogonalize(B, method=method)[1]), rtol=1e-13, atol=1e-14)
+
+
+def test_entries_near_the_float32_overflow_threshold():
+    """Regression: float32 at 2e38 gave infinite shears."""
+    B = jnp.asarray(L_REVIEW / np.linalg.norm(L_REVIEW, axis=0).max(), dtype=jnp.float32)  # column norms <= 1
+    ref = dlin(B)
+    for method in ad.METHODS:
+        f = jax.tree.map(np.asarray, ad.decompose_linear(jnp.float32(3e38) * B, method=method))
+        assert np.all(np.isfinite(f.shear)), method
+        np.testing.assert_allclose(f.scale / 3e38, ref.scale, rtol=1e-5)
+        np.testing.assert_allclose(f.shear, ref.shear, rtol=1e-5, atol=1e-6)
+        np.testing.assert_allclose(f.rotation, ref.rotation, atol=1e-6)
+
+
+def test_gradient_of_the_rescaled_core_at_the_identity_and_large_entries(x64):
+    """The power of two is held constant: d scale / dL is the same at L and (up to 2^e) at 2^e L."""
+    g1 = jax.jacobian(lambda L: ad.decompose_linear(L).scale)(jnp.eye(3))
+    g2 = jax.jacobian(lambda L: ad.decompose_linear(L).scale)(2.0**600 * jnp.eye(3))
+    np.testing.assert_allclose(np.asarray(g2), np.asarray(g1), atol=1e-14)
+    # jnp.ldexp's derivative is wrong at x = 0 (an off-diagonal zero of the identity): the scaling avoids it
+    g3 = jax.jacobian(lambda L: ad.decompose_linear(L).shear)(2.0**600 * jnp.eye(3))
+    np.testing.assert_allclose(np.asarray(g3) * 2.0**600, np.asarray(jax.jacobian(lambda L: ad.decompose_linear(L).shear)(jnp.eye(3))), atol=1e-14)
+
+
+def test_a_4x4_rotation_matrix_is_not_read_as_four_quaternions(x64):
+    """Regression: compose_linear(..., rotation=np.eye(4)) returned shape (4, 3, 3) and compose_affine (4, 4, 4)."""
+    with pytest.raises(ValueError, match="quaternion="):
+        ad.compose_linear(jnp.ones(3), jnp.zeros(3), np.eye(4))
+    with pytest.raises(ValueError, match="quaternion="):
+        ad.compose_affine(jnp.ones(3), rotation=np.eye(4))
+    # quaternions by keyword, also a batch of four
+    q = quat.normalize(jnp.array([[1.0, 0, 0, 0], [0.9, 0.3, -0.2, 0.4], [0.0, 1, 0, 0], [0.5, 0.5, 0.5, 0.5]]))
+    by_kw = ad.compose_affine(jnp.ones(3), quaternion=q)
+    assert by_kw.shape == (4, 4, 4)
+    np.testing.assert_allclose(np.asarray(by_kw[:, :3, :3]), np.asarray(quat.to_matrix(q)), atol=1e-15)
+    np.testing.assert_allclose(np.asarray(ad.compose_affine(jnp.ones(3), rotation=q)), np.asarray(by_kw))  # old form
+    np.testing.assert_allclose(np.asarray(ad.compose_linear(jnp.ones(3), jnp.zeros(3), quaternion=q[1])),
+                               np.asarray(quat.to_matrix(q[1])), atol=1e-15)
+    with pytest.raises(ValueError, match="not both"):
+        ad.compose_linear(jnp.ones(3), jnp.zeros(3), jnp.eye(3), quaternion=q[0])
+    with pytest.raises(ValueError, match=r"\(\.\.\., 4\)"):
+        ad.compose_affine(jnp.ones(3), quaternion=jnp.eye(3))
+
+
+def test_compose_rejects_non_rotations_and_zero_quaternions(x64):
+    """Regression: 2 I was accepted as a rotation and a zero quaternion gave a NaN matrix, silently."""
+    with pytest.raises(ValueError, match="rotation"):
+        ad.compose_linear(jnp.ones(3), jnp.zeros(3), 2 * jnp.eye(3))
+    with pytest.raises(ValueError, match="det"):
+        ad.compose_affine(jnp.ones(3), rotation=jnp.diag(jnp.array([1.0, 1.0, -1.0])))
+    with pytest.raises(ValueError, match="zero"):
+        ad.compose_affine(jnp.ones(3), rotation=jnp.zeros(4))
+    with pytest.raises(ValueError, match="zero"):
+        ad.compose_linear(jnp.ones(3), jnp.zeros(3), quaternion=jnp.zeros((2, 4)))
+    # negative controls: rotations to rounding (float32 too) and non-unit quaternions are fine
+    R32 = quat.to_matrix(quat.normalize(jnp.array([0.9, 0.3, -0.2, 0.4], dtype=jnp.float32)))
+    ad.compose_linear(jnp.ones(3, jnp.float32), jnp.zeros(3, jnp.float32), R32)
+    ad.compose_affine(jnp.ones(3), rotation=jnp.array([2.0, 0.0, 0.0, 0.0]))
+    # under jit nothing is checked
+    jax.jit(ad.compose_affine)(jnp.ones(3), None, 2 * jnp.eye(3))
+
+
+def test_affine_bottom_row_of_nan_is_refused(x64):
+    """Regression: a last row of NaN was dropped and finite factors returned."""
+    M = homog(L_REVIEW, np.ones(3))
+    M[3] = np.nan
+    with pytest.raises(ValueError, match="not affine"):
+        ad.decompose_affine(M)
+    # NaN in the affine part still propagates
+    M2 = homog(L_REVIEW, np.ones(3))
+    M2[0, 0] = np.nan
+    assert np.all(np.isnan(np.asarray(ad.decompose_affine(M2).scale)))
+
+
+def test_rank2_without_pivoting_refuses_parallel_u_and_v(x64):
+    """Regression: pivot=False with u ∥ v passed the rank check (the rank is 2) and returned s2 = 5e-16,
+    tan theta = 5.6e15."""
+    L = np.array([[1.0, 2.0, 0.0], [1.0, 2.0, 1.0], [0.0, 0.0, 1.0]])
+    with pytest.raises(ValueError, match="parallel"):
+        ad.decompose_linear_rank2(L, pivot=False)
+    r = drank2(L)  # with pivoting it is fine
+    assert np.max(np.abs(r.h)) < 10
+    ad.decompose_linear_rank2(np.array([[1.0, 0.3, 1.3], [0.0, 1.0, 1.0], [0.0, 0.0, 0.0]]), pivot=False)  # control
+
+
+def test_subnormal_input_and_overflowing_scale_messages_say_why(x64):
+    """The CPU flushes subnormals to zero: L 1e-310 is refused, and the message must say so; a column norm above
+    the largest float is an overflow, not a singular matrix."""
+    with pytest.raises(ValueError, match="subnormal"):
+        ad.decompose_linear(L_REVIEW * 1e-310)
+    with pytest.raises(ValueError, match="overflows"):
+        ad.decompose_linear(np.array([[1.5e308, 0.0, 0.0], [1.5e308, 1.0, 0.0], [0.0, 0.0, 1.0]]))  # |column 1| = 2.1e308
