@@ -99,8 +99,17 @@ def _rescaled(q):
     m = _max_abs(lax.stop_gradient(q))
     lo, hi = 2.0 ** (fi.minexp // 4), 2.0 ** (fi.maxexp // 4)
     moderate = jnp.all((m >= lo) & (m <= hi))
+    return lax.cond(moderate, _unscaled, _rescaled_bits, q)
+
+
+def _unscaled(q):
+    """``(q, 0)``: the branch of :func:`_rescaled` where nothing needs doing.
+
+    A module-level function, not a lambda: ``lax.cond`` caches its traced branches by function identity,
+    so outside ``jit`` a fresh lambda would re-trace and recompile the cond on every call.
+    """
     _, stype, _, _, _ = _float_layout(q.dtype)
-    return lax.cond(moderate, lambda q: (q, jnp.zeros(q.shape[:-1], stype)), _rescaled_bits, q)
+    return q, jnp.zeros(q.shape[:-1], stype)
 
 
 def _rescaled_bits(q):
@@ -334,19 +343,26 @@ def from_matrix(m) -> jax.Array:
     gram = jnp.einsum("...ij,...kj->...ik", ms, ms)
     orth = _max_abs(_max_abs(gram - jnp.eye(3, dtype=m.dtype))) <= 32 * fi.eps
 
-    def fast(ms):
-        q0 = lax.stop_gradient(_shepperd(ms))
-        # derivative of the projection at a rotation R: dR = R [ω]× with [ω]× = skew(Rᵀ dm), i.e.
-        # dq = q ⊗ (0, ω)/2; written as f(m) - stop_gradient(f(m)), value 0 exactly, derivative f'
-        A = jnp.einsum("...ji,...jk->...ik", lax.stop_gradient(ms), ms)
-        om = 0.5 * jnp.stack([A[..., 2, 1] - A[..., 1, 2], A[..., 0, 2] - A[..., 2, 0], A[..., 1, 0] - A[..., 0, 1]], -1)
-        f = 0.5 * multiply(q0, jnp.concatenate([jnp.zeros_like(om[..., :1]), om], -1))
-        return q0 + (f - lax.stop_gradient(f))
+    return lax.cond(jnp.all(orth), _from_matrix_fast, _from_matrix_general, ms, orth)
 
-    def general(ms):
-        return jnp.where(orth[..., None], fast(ms), _nearest_rotation_quaternion(ms))
 
-    return lax.cond(jnp.all(orth), fast, general, ms)
+def _from_matrix_fast(ms, orth=None):
+    """Shepperd's quaternion of the rotation(s) ``ms``, with the projection's first derivatives (see from_matrix).
+
+    Module-level (as is :func:`_from_matrix_general`), so that ``lax.cond`` reuses its traced branches
+    between eager calls instead of recompiling them each time.
+    """
+    q0 = lax.stop_gradient(_shepperd(ms))
+    # derivative of the projection at a rotation R: dR = R [ω]× with [ω]× = skew(Rᵀ dm), i.e.
+    # dq = q ⊗ (0, ω)/2; written as f(m) - stop_gradient(f(m)), value 0 exactly, derivative f'
+    A = jnp.einsum("...ji,...jk->...ik", lax.stop_gradient(ms), ms)
+    om = 0.5 * jnp.stack([A[..., 2, 1] - A[..., 1, 2], A[..., 0, 2] - A[..., 2, 0], A[..., 1, 0] - A[..., 0, 1]], -1)
+    f = 0.5 * multiply(q0, jnp.concatenate([jnp.zeros_like(om[..., :1]), om], -1))
+    return q0 + (f - lax.stop_gradient(f))
+
+
+def _from_matrix_general(ms, orth):
+    return jnp.where(orth[..., None], _from_matrix_fast(ms), _nearest_rotation_quaternion(ms))
 
 
 def from_axis_angle(axis, angle) -> jax.Array:

@@ -293,7 +293,7 @@ def test_algebra_gradients(x64):
     wts = jnp.array([0.3, -1.1, 0.7, 2.0])
     pts = jnp.stack([q0[0], q0[3], q0[4]])  # generic, v = 0 with w = 0 (exp), v = 0 with w > 0
     _check_second_derivatives(lambda y: jnp.sum(quat.exp(y) * wts) + jnp.sum(quat.log(y[jnp.array([0, 2])]) * wts), pts)
-    H = np.asarray(jax.hessian(lambda y: quat.exp(y)[0])(jnp.zeros(4)))  # e^w cos|v| at 0
+    H = np.asarray(jax.jit(jax.hessian(lambda y: quat.exp(y)[0]))(jnp.zeros(4)))  # e^w cos|v| at 0
     np.testing.assert_allclose(H, np.diag([1.0, -1.0, -1.0, -1.0]), atol=1e-12)
 
 
