@@ -114,7 +114,6 @@ def _uniform_pm1_cdf(x):
 
 
 _from_matrix = jax.jit(quat.from_matrix)
-_to_matrix = jax.jit(quat.to_matrix)
 
 
 def _kind(shape) -> str:
@@ -151,8 +150,17 @@ class _Sample:
     @cached_property
     def m(self) -> np.ndarray:
         """Rotation matrices ``(N, 3, 3)``, float64."""
-        m = _to_matrix(jnp.asarray(self._arr, jnp.result_type(float))) if self.kind == "quaternion" else self._arr
-        return np.asarray(m, dtype=np.float64)
+        if self.kind == "matrix":
+            return np.asarray(self._arr, dtype=np.float64)
+        # GG III.6's matrix (p. 128) of the normalised float64 quaternion, in NumPy: exact to float64
+        # rounding whatever the input precision, and no XLA compilation for each new sample size
+        w, x, y, z = self.q.T
+        rows = [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+        return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
 
     @cached_property
     def angle(self) -> np.ndarray:
