@@ -90,7 +90,8 @@ async () => {
 
 _AXE_JS = """
 async () => {
-  const r = await axe.run(document, {resultTypes: ['violations']});
+  // preload: false, or axe fetches the stylesheets by XMLHttpRequest, which file:// pages may not do (CORS)
+  const r = await axe.run(document, {resultTypes: ['violations'], preload: false});
   return r.violations.filter(v => v.impact === 'serious' || v.impact === 'critical')
     .map(v => ({id: v.id, impact: v.impact, help: v.help, n: v.nodes.length,
                 where: v.nodes.slice(0, 3).map(n => n.target.join(' ')).join(' | ')}));
@@ -156,8 +157,14 @@ def check_pages(root: pathlib.Path, pages: list[pathlib.Path], axe: bool = True,
             page.on("requestfailed", lambda r, pr=problems: r.url.startswith("file:") and pr.append(f"failed to load: {r.url}"))
 
             page.route("**/*", _offline_route(problems))
-            page.goto(page_path.as_uri(), wait_until="load")
-            info = page.evaluate(_PAGE_JS)
+            try:
+                page.goto(page_path.as_uri(), wait_until="load")
+                info = page.evaluate(_PAGE_JS)
+            except Exception as exc:  # a page that navigates away or never loads is a problem of its own
+                problems.append(f"could not be checked: {str(exc).splitlines()[0][:200]}")
+                page.close()
+                reports.append(PageReport(str(page_path.relative_to(root)), problems))
+                continue
             title = (info["title"] or "").strip()
             if not title or title.lower().startswith("<no title>") or not info["h1"].strip():
                 problems.append(f"no title (title {title!r}, h1 {info['h1'].strip()!r})")

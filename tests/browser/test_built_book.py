@@ -43,7 +43,9 @@ def built():
 
 def _pages(root: pathlib.Path) -> list[pathlib.Path]:
     skip = {"genindex.html", "search.html", "py-modindex.html"}
-    return sorted(p for p in root.rglob("*.html") if p.name not in skip and "_static" not in p.parts and "_sources" not in p.parts)
+    pages = [p for p in root.rglob("*.html") if p.name not in skip and "_static" not in p.parts and "_sources" not in p.parts]
+    # index.html only redirects to the preface (a meta refresh): the preface itself is checked
+    return sorted(p for p in pages if 'http-equiv="Refresh"' not in p.read_text(encoding="utf-8")[:2000])
 
 
 def test_every_page_in_the_browser(built, chromium):
