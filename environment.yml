@@ -28,6 +28,7 @@ dependencies:
       - hypothesis>=6.100,<7
       - pytest-xdist>=3.6,<4
       - playwright>=1.45,<2
+      - axe-playwright-python>=0.1.8,<0.2
       - nbgrader>=0.9,<0.10
       - python-dateutil>=2.8,<5
       - -e .
