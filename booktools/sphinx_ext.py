@@ -1,5 +1,6 @@
 """Sphinx additions of the book: exercises numbered by chapter ("Exercise III.6.2"), and two repairs of the
-theme's HTML (a script written twice, navigation toggles without an accessible name).
+theme's HTML (a script written twice, navigation toggles without an accessible name, reference-list entries
+with a role that their list may not contain).
 
 sphinx-exercise numbers exercises with Sphinx's figure-number machinery, which counts across the whole book
 when the table of contents is not numbered ("Exercise 20" for III.6's first). After Sphinx has assigned the
@@ -56,12 +57,18 @@ def _drop_repeated_inline_scripts(text: str) -> str:
     return "\n".join(out)
 
 
+# docutils marks the entries of a reference list role="doc-biblioentry" inside a role="list": a list's children
+# must be list items (axe-core: aria-required-children, critical), and DPUB-ARIA deprecates doc-biblioentry.
+_BIBENTRY = 'role="doc-biblioentry"'
+_LISTITEM = 'role="listitem"'
+
+
 def polish_html(app, exc):
     if exc is not None or app.builder.format != "html":
         return
     for path in pathlib.Path(app.outdir).rglob("*.html"):
         text = path.read_text(encoding="utf-8")
-        new = _drop_repeated_inline_scripts(text.replace(_TOGGLE, _NAMED_TOGGLE))
+        new = _drop_repeated_inline_scripts(text.replace(_TOGGLE, _NAMED_TOGGLE).replace(_BIBENTRY, _LISTITEM))
         if new != text:
             path.write_text(new, encoding="utf-8")
 
