@@ -8,8 +8,8 @@ a benchmark run to the chapter that lists the benchmark, and work that a test re
 batched kernels) to those chapters. The rest is the book's machinery. The run ends with a table of the ten
 slowest chapters and the total, marking every chapter that took more than ``BUDGET_S`` seconds (90 s;
 ``GG3_CHAPTER_BUDGET_S`` changes it). With ``GG3_ENFORCE_BUDGET=1`` such a chapter fails the run. That is not
-yet the default: Part III's heaviest chapters (III.1, III.5, III.8) are still over the budget on a cold JAX
-compilation cache (see the README), and a failing budget must not hide every other result of CI.
+yet the default: four of Part III's chapters (III.1, III.3, III.5, III.8) are still over the budget on a cold
+JAX compilation cache (see the README), and a failing budget must not hide every other result of CI.
 
 Evidence. In a full run (``tests`` and ``book`` collected, no ``-k``/``-m`` selection), every node id that a
 ledger names must have run and passed; a ledger that points at a test that was skipped, deselected, renamed or
