@@ -1,10 +1,10 @@
-"""Sphinx additions of the book: exercises numbered by chapter ("Exercise III.6.2"), and two repairs of the
-theme's HTML (a script written twice, navigation toggles without an accessible name, reference-list entries
-with a role that their list may not contain).
+"""Sphinx additions of the book: exercises and figures numbered by chapter ("Exercise III.6.2", "Fig. III.6.1"),
+and repairs of the theme's HTML (a script written twice, navigation toggles without an accessible name,
+reference-list entries with a role that their list may not contain).
 
 sphinx-exercise numbers exercises with Sphinx's figure-number machinery, which counts across the whole book
 when the table of contents is not numbered ("Exercise 20" for III.6's first). After Sphinx has assigned the
-numbers, this extension renumbers every chapter's exercises 1, 2, ... in document order, prefixed with the
+numbers, this extension renumbers every chapter's exercises (and figures) 1, 2, ... in document order, prefixed with the
 chapter's id taken from its file name (``book/part3_modeling/iii_6_…`` -> ``III.6``). References to an exercise
 (``{ref}``, ``{numref}``) use the same numbers, since they read the same table.
 """
@@ -25,13 +25,14 @@ def chapter_prefix(docname: str) -> tuple[str, int] | None:
 
 def renumber_exercises(app, env):
     for docname, types in env.toc_fignumbers.items():
-        numbers = types.get("exercise")
-        if not numbers:
-            continue
         prefix = chapter_prefix(docname)
-        ordered = sorted(numbers, key=lambda ident: numbers[ident])
-        for i, ident in enumerate(ordered, 1):
-            numbers[ident] = (*prefix, i) if prefix else (i,)
+        for kind in ("exercise", "figure"):
+            numbers = types.get(kind)
+            if not numbers:
+                continue
+            ordered = sorted(numbers, key=lambda ident: numbers[ident])
+            for i, ident in enumerate(ordered, 1):
+                numbers[ident] = (*prefix, i) if prefix else (i,)
     return []
 
 
