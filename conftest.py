@@ -21,9 +21,16 @@ collect_ignore_glob = ["tests/coursework/fixtures/*.ipynb"]
 
 def pytest_collection_modifyitems(config, items):
     """With ``pytest -n 2 --dist loadgroup`` (make test), a worker takes whole files, so that a file's JAX
-    compilations are shared; the coursework tests share one session of grading, so they go to one worker."""
+    compilations are shared; the coursework tests share one session of grading, so they go to one worker. The
+    browser tests are independent (each starts its own Chromium), so each is a group of its own."""
     import pytest
 
     for item in items:
         path = item.nodeid.split("::", 1)[0]
-        item.add_marker(pytest.mark.xdist_group("coursework" if path.startswith("tests/coursework/") else path))
+        if path.startswith("tests/coursework/"):
+            group = "coursework"
+        elif path.startswith("tests/browser/"):
+            group = item.nodeid
+        else:
+            group = path
+        item.add_marker(pytest.mark.xdist_group(group))

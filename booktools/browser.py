@@ -12,6 +12,11 @@ offline; only file:// is allowed) and returns, per page, what is wrong with it:
 * no title;
 * serious or critical accessibility violations found by axe-core.
 
+axe-core's ``color-contrast`` rule takes two thirds of axe's time on a chapter page (it computes the colours
+behind every text node), and contrast is a property of the theme's stylesheet, the same on every chapter:
+``check_pages(..., contrast=False)`` runs every other rule, and the book's test runs the full set on the pages
+of :func:`contrast_pages` (every page that is not a chapter, and the first chapter of each part).
+
 ``screenshots(root, page, out)`` writes a desktop and a phone screenshot of one page.
 """
 
@@ -89,9 +94,11 @@ async () => {
 """
 
 _AXE_JS = """
-async () => {
+async (contrast) => {
   // preload: false, or axe fetches the stylesheets by XMLHttpRequest, which file:// pages may not do (CORS)
-  const r = await axe.run(document, {resultTypes: ['violations'], preload: false});
+  const options = {resultTypes: ['violations'], preload: false};
+  if (!contrast) options.rules = {'color-contrast': {enabled: false}};
+  const r = await axe.run(document, options);
   return r.violations.filter(v => v.impact === 'serious' || v.impact === 'critical')
     .map(v => ({id: v.id, impact: v.impact, help: v.help, n: v.nodes.length,
                 where: v.nodes.slice(0, 3).map(n => n.target.join(' ')).join(' | ')}));
@@ -135,8 +142,25 @@ def _offline_route(problems: list[str]):
     return route
 
 
-def check_pages(root: pathlib.Path, pages: list[pathlib.Path], axe: bool = True, chromium: str | None = None) -> list[PageReport]:
-    """Open each page (paths under ``root``) and list its problems (see the module docstring)."""
+def contrast_pages(root: pathlib.Path, pages: list[pathlib.Path]) -> set[pathlib.Path]:
+    """The pages on which colour contrast is checked: every page that is not a chapter (front and back matter,
+    part introductions, lectures) and the first chapter (``<id>_1_...``) of each part."""
+    chapter = re.compile(r"^[iv]+_(\d+)_", re.I)
+    out = set()
+    for page in pages:
+        m = chapter.match(page.name)
+        if m is None or m.group(1) == "1":
+            out.add(page)
+    return out
+
+
+def check_pages(
+    root: pathlib.Path, pages: list[pathlib.Path], axe: bool = True, chromium: str | None = None, contrast=True
+) -> list[PageReport]:
+    """Open each page (paths under ``root``) and list its problems (see the module docstring).
+
+    ``contrast``: run axe's ``color-contrast`` rule too (True), not at all (False), or on the pages of a set.
+    """
     from playwright.sync_api import sync_playwright
 
     chromium = chromium or find_chromium()
@@ -181,7 +205,8 @@ def check_pages(root: pathlib.Path, pages: list[pathlib.Path], axe: bool = True,
             problems += _link_problems(page_path, root, info["links"])
             if axe_js:
                 page.add_script_tag(content=axe_js)
-                for v in page.evaluate(_AXE_JS):
+                with_contrast = contrast if isinstance(contrast, bool) else page_path in {q.resolve() for q in contrast}
+                for v in page.evaluate(_AXE_JS, with_contrast):
                     problems.append(f"accessibility ({v['impact']}) {v['id']}: {v['help']} [{v['n']}x: {v['where']}]")
             page.close()
             reports.append(PageReport(str(page_path.relative_to(root)), problems))

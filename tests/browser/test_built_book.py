@@ -48,13 +48,34 @@ def _pages(root: pathlib.Path) -> list[pathlib.Path]:
     return sorted(p for p in pages if 'http-equiv="Refresh"' not in p.read_text(encoding="utf-8")[:2000])
 
 
-def test_every_page_in_the_browser(built, chromium):
+SHARDS = 4  # the pages are checked in four tests, which pytest-xdist runs on both cores (conftest.py)
+
+
+def test_the_shards_cover_every_page(built):
     pages = _pages(built)
     assert len(pages) >= 10, f"only {len(pages)} pages built"
-    reports = browser.check_pages(built, pages, chromium=chromium)
+    assert sorted(p for k in range(SHARDS) for p in pages[k::SHARDS]) == pages
+
+
+@pytest.mark.parametrize("shard", range(SHARDS))
+def test_every_page_in_the_browser(built, chromium, shard):
+    pages = _pages(built)
+    mine = pages[shard::SHARDS]
+    reports = browser.check_pages(built, mine, chromium=chromium, contrast=browser.contrast_pages(built, pages))
     bad = {r.page: r.problems for r in reports if r.problems}
     lines = [f"{page}:\n    " + "\n    ".join(p[:300] for p in probs[:12]) for page, probs in bad.items()]
-    assert not bad, f"{len(bad)} of {len(pages)} pages have problems:\n" + "\n".join(lines)
+    assert not bad, f"{len(bad)} of {len(mine)} pages have problems:\n" + "\n".join(lines)
+
+
+def test_contrast_is_checked_on_every_kind_of_page(built):
+    pages = _pages(built)
+    chosen = browser.contrast_pages(built, pages)
+    names = {p.name for p in chosen}
+    assert {"preface.html", "conventions.html", "claims.html"} <= names
+    parts = {p.parent.name for p in pages if p.parent.name.startswith("part")}
+    for part in parts:
+        assert any(p.parent.name == part and p.name != "index.html" and p.name[0] in "iv" for p in chosen), part
+        assert any(p.parent.name == part and p.name == "index.html" for p in chosen), part
 
 
 def test_screenshots_of_one_chapter(built, chromium):
@@ -127,3 +148,19 @@ def test_checker_sees_a_visible_solution_and_a_broken_anchor(built, chromium, pl
         target.unlink()
     assert any("solution visible" in p for p in report.problems), report.problems
     assert any("broken anchor" in p and "no-such-anchor" in p for p in report.problems), report.problems
+
+
+def test_checker_sees_low_contrast_and_an_unnamed_button(built, chromium, planted):
+    page = planted(
+        "_planted_axe.html",
+        lambda t: t.replace(
+            '<article class="bd-article">',
+            '<article class="bd-article"><p style="color:#bbb;background:#fff">faint text</p><button></button>',
+            1,
+        ),
+    )
+    (full,) = browser.check_pages(built, [page], chromium=chromium, contrast=True)
+    assert any("color-contrast" in p for p in full.problems), full.problems
+    assert any("button-name" in p for p in full.problems), full.problems
+    (lite,) = browser.check_pages(built, [page], chromium=chromium, contrast=False)
+    assert any("button-name" in p for p in lite.problems) and not any("color-contrast" in p for p in lite.problems)
