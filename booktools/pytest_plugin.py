@@ -5,11 +5,15 @@ Budget. Every test's duration (setup, call and teardown) is charged to a chapter
 whose notebook (or ``extra_pages``) it is, a unit test to the chapter whose ledger lists its file under ``tests``,
 a benchmark run to the chapter that lists the benchmark, and work that a test reports on behalf of chapters
 (``item.user_properties.append(("budget", {"III.6": seconds, ...}))``, as the coursework grader does for its
-batched kernels) to those chapters. The rest is the book's machinery. The run ends with a table of the ten
-slowest chapters and the total, marking every chapter that took more than ``BUDGET_S`` seconds (90 s;
-``GG3_CHAPTER_BUDGET_S`` changes it). With ``GG3_ENFORCE_BUDGET=1`` such a chapter fails the run. That is not
-yet the default: four of Part III's chapters (III.1, III.3, III.5, III.8) are still over the budget on a cold
-JAX compilation cache (see the README), and a failing budget must not hide every other result of CI.
+batched kernels) to those chapters. The rest is the book's machinery.
+
+A chapter's *time* is its share of the run's wall clock: the seconds its tests took, summed over the workers,
+divided by the number of workers (``make test`` runs two, one per core, and each worker's tests run while the
+other's do; a chapter whose tests took 60 worker-seconds adds about 30 s to the run). The budget is that
+``make test`` fits the whole book, 66 chapters, in 40 minutes: a chapter takes at most ``BUDGET_S`` (90 s;
+``GG3_CHAPTER_BUDGET_S`` changes it) and the chapters take ``MEAN_BUDGET_S`` (35 s) on average. The run ends
+with a table of the ten slowest chapters (both columns), the mean, the machinery, and the wall clock. With
+``GG3_ENFORCE_BUDGET=1`` (``.ci/run`` sets it) a full run over either budget fails.
 
 Evidence. In a full run (``tests`` and ``book`` collected, no ``-k``/``-m`` selection), every node id that a
 ledger names must have run and passed; a ledger that points at a test that was skipped, deselected, renamed or
@@ -22,10 +26,12 @@ import collections
 import os
 import pathlib
 import re
+import time
 
 import pytest
 
 BUDGET_S = 90.0
+MEAN_BUDGET_S = 35.0
 MACHINERY = "(machinery)"
 
 
@@ -51,7 +57,10 @@ class Budget:
         self.seconds = collections.defaultdict(float)
         self.passed: set[str] = set()
         self.limit = float(os.environ.get("GG3_CHAPTER_BUDGET_S", BUDGET_S))
+        self.mean_limit = MEAN_BUDGET_S
         self.enforce = os.environ.get("GG3_ENFORCE_BUDGET", "") not in ("", "0")
+        self.workers: set[str] = set()
+        self.started = time.perf_counter()
 
     def chapter_of(self, nodeid: str) -> str:
         file, _, rest = nodeid.partition("::")
@@ -75,6 +84,8 @@ class Budget:
 
     @pytest.hookimpl
     def pytest_runtest_logreport(self, report):
+        node = getattr(report, "node", None)  # the xdist worker that ran it (absent without xdist)
+        self.workers.add(getattr(getattr(node, "gateway", None), "id", "main"))
         duration = float(getattr(report, "duration", 0.0) or 0.0)
         for name, value in getattr(report, "user_properties", ()):
             if name == "budget" and isinstance(value, dict) and report.when == "setup":
@@ -85,8 +96,22 @@ class Budget:
         if report.when == "call" and report.passed:
             self.passed.add(report.nodeid)
 
+    def share(self, seconds: float) -> float:
+        """Worker-seconds as a share of the wall clock."""
+        return seconds / max(1, len(self.workers))
+
+    def chapter_shares(self) -> dict[str, float]:
+        return {c: self.share(s) for c, s in self.seconds.items() if c != MACHINERY}
+
     def over_budget(self) -> dict[str, float]:
-        return {c: s for c, s in self.seconds.items() if c != MACHINERY and s > self.limit}
+        return {c: s for c, s in self.chapter_shares().items() if s > self.limit}
+
+    def mean_share(self) -> float:
+        shares = self.chapter_shares()
+        return sum(shares.values()) / len(shares) if shares else 0.0
+
+    def over_mean_budget(self) -> bool:
+        return self.full_run() and self.mean_share() > self.mean_limit
 
     def full_run(self) -> bool:
         opt = self.config.option
@@ -110,22 +135,28 @@ class Budget:
         if not self.seconds:
             return
         tr = terminalreporter
+        w = max(1, len(self.workers))
         chapters = sorted(((s, c) for c, s in self.seconds.items() if c != MACHINERY), reverse=True)
-        tr.section("time per chapter (notebook, unit tests, benchmark, grading; summed over workers)")
-        tr.write_line(f"{'chapter':<14}{'seconds':>9}")
+        tr.section("time per chapter (notebook, unit tests, benchmark, grading)")
+        tr.write_line(f"{'chapter':<14}{'seconds':>9}{'worker-s':>10}   (seconds: share of the wall clock, {w} worker(s))")
         for s, c in chapters[:10]:
-            flag = "   over the budget!" if s > self.limit else ""
-            tr.write_line(f"{c:<14}{s:>9.1f}{flag}")
+            flag = "   over the budget!" if self.share(s) > self.limit else ""
+            tr.write_line(f"{c:<14}{self.share(s):>9.1f}{s:>10.1f}{flag}")
         n = len(chapters)
-        total = sum(self.seconds.values())
+        wall = time.perf_counter() - self.started
         if n:
-            tr.write_line(f"{'mean':<14}{sum(s for s, _ in chapters) / n:>9.1f}   over {n} chapters")
-        tr.write_line(f"{MACHINERY:<14}{self.seconds.get(MACHINERY, 0.0):>9.1f}")
-        tr.write_line(f"{'total':<14}{total:>9.1f}   (budget: {self.limit:.0f} s a chapter)")
+            mean = sum(s for s, _ in chapters) / n
+            tr.write_line(f"{'mean':<14}{self.share(mean):>9.1f}{mean:>10.1f}   over {n} chapters (budget {self.mean_limit:.0f} s)")
+        m = self.seconds.get(MACHINERY, 0.0)
+        tr.write_line(f"{MACHINERY:<14}{self.share(m):>9.1f}{m:>10.1f}")
+        per = f"{wall / n:.1f} s a chapter with the machinery; " if n else ""
+        tr.write_line(f"{'wall clock':<14}{wall:>9.1f}{'':>10}   ({per}at most {self.limit:.0f} s a chapter)")
         over = self.over_budget()
+        verdict = "fails the run" if self.enforce else "not enforced: set GG3_ENFORCE_BUDGET=1"
         if over:
-            verdict = "fails the run" if self.enforce else "not enforced: set GG3_ENFORCE_BUDGET=1"
             tr.write_line(f"over the budget: {', '.join(sorted(over))} ({verdict})")
+        if self.over_mean_budget():
+            tr.write_line(f"the mean is over its budget of {self.mean_limit:.0f} s ({verdict})")
         if self.full_run():
             missing = self.missing_evidence()
             if missing:
@@ -138,7 +169,7 @@ class Budget:
         bad = self.over_budget()
         if self.full_run() and self.missing_evidence():
             session.exitstatus = pytest.ExitCode.TESTS_FAILED
-        if bad and self.enforce:
+        if (bad or self.over_mean_budget()) and self.enforce:
             session.exitstatus = pytest.ExitCode.TESTS_FAILED
 
 

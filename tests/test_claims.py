@@ -100,3 +100,26 @@ def test_budget_charges_tests_to_chapters():
     assert b.chapter_of("book/part3_modeling/iii_6_uniform_random_rotations.ipynb::Cell 3") == "III.6"
     assert b.chapter_of("tests/coursework/test_grading.py::test_reference_solutions_get_full_marks[iii_4]") == "III.4"
     assert b.chapter_of("tests/test_book.py::test_there_are_notebooks") == MACHINERY
+
+
+def test_budget_is_a_share_of_the_wall_clock_and_has_a_mean():
+    from booktools.pytest_plugin import Budget
+
+    class Report:
+        def __init__(self, nodeid, duration, worker):
+            self.nodeid, self.duration, self.when, self.passed = nodeid, duration, "call", True
+            self.user_properties = ()
+            self.node = type("W", (), {"gateway": type("G", (), {"id": worker})()})()
+
+    class Cfg:
+        option = type("O", (), {"keyword": "", "markexpr": "", "lf": False})()
+
+    b = Budget(Cfg())
+    b.full_run = lambda: True
+    b.pytest_runtest_logreport(Report("book/part3_modeling/iii_6_uniform_random_rotations.ipynb::Cell 1", 100.0, "gw0"))
+    b.pytest_runtest_logreport(Report("book/part3_modeling/iii_8_superquadrics.ipynb::Cell 1", 190.0, "gw1"))
+    assert b.chapter_shares() == {"III.6": 50.0, "III.8": 95.0}  # two workers: half of the worker-seconds
+    assert set(b.over_budget()) == {"III.8"}
+    assert b.mean_share() == 72.5 and b.over_mean_budget()
+    b.seconds["III.8"] = 20.0
+    assert not b.over_budget() and not b.over_mean_budget()
