@@ -6,6 +6,11 @@ parts:
     chapters:
       - file: book/conventions
       - file: book/instructors
+  - caption: "Part I: Image processing"
+    chapters:
+      - file: book/part1_image/index
+        sections:
+          - file: book/part1_image/i_4_color_reduction
   - caption: "Part III: Modeling and transformations"
     chapters:
       - file: book/part3_modeling/index
