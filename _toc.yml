@@ -10,6 +10,7 @@ parts:
     chapters:
       - file: book/part1_image/index
         sections:
+          - file: book/part1_image/i_1_bitmap_stretching
           - file: book/part1_image/i_4_color_reduction
   - caption: "Part III: Modeling and transformations"
     chapters:

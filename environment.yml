@@ -29,6 +29,8 @@ dependencies:
       - pytest-xdist>=3.6,<4
       - playwright>=1.45,<2
       - axe-playwright-python>=0.1.8,<0.2
+      - pillow>=10,<14
+      - opencv-python-headless>=4.9,<5
       - nbgrader>=0.9,<0.10
       - python-dateutil>=2.8,<5
       - -e .
