@@ -11,7 +11,9 @@ parts:
       - file: book/part1_image/index
         sections:
           - file: book/part1_image/i_1_bitmap_stretching
+          - file: book/part1_image/i_3_bitmap_scaling
           - file: book/part1_image/i_4_color_reduction
+          - file: book/part1_image/i_7_bitmap_compositing
   - caption: "Part III: Modeling and transformations"
     chapters:
       - file: book/part3_modeling/index
