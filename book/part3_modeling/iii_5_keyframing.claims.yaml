@@ -74,6 +74,7 @@ claims:
     tests:
       - tests/transform/test_keyframe.py::test_catmull_rom_is_c1_and_natural_is_c2
       - tests/transform/test_keyframe.py::test_squad_angular_velocity_is_continuous_at_keys
+      - tests/transform/test_keyframe.py::test_squad_at_one_speed_is_c1_where_the_keys_are_passed
     section: The gem's claims, checked
   - id: iii-5-perspective-linear
     page: 123
@@ -82,10 +83,16 @@ claims:
     status: not-checkable
     why: >-
       The other half of the same "experience has shown" sentence: a judgement, not a fact. The chapter
-      implements it (perspective keys through III.2's decomposition, the perspective part blended linearly)
-      and tests that the keys come back at their times.
+      implements it (perspective keys through III.2's decomposition, the perspective vector blended
+      linearly) and tests that the keys come back at their times. One thing the gem leaves out has to be
+      added for it to make sense: a projective key is defined only up to a factor, and $\lambda M$ has
+      $\lambda d^*$ and $\lambda$ times the linear part, so each key is first divided by its $d^*$ (nonzero
+      for a nonsingular key). Without that, keys $I$ and $2I$ had a midpoint that is not the identity, and
+      $-M$ was refused; now $\lambda M$ gives the same path for every nonzero $\lambda$, tested from
+      $10^{-12}$ to $10^{12}$ and for negative $\lambda$.
     tests:
       - tests/transform/test_keyframe.py::test_perspective_keys
+      - tests/transform/test_keyframe.py::test_perspective_path_does_not_depend_on_the_scale_of_a_key
     section: "Beyond the gem: smooth rotation, one speed, perspective keys"
   - id: iii-5-cardinal-constant-speed
     page: 123

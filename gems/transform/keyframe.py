@@ -6,7 +6,9 @@ transformations ``M_0, M_1, …`` given as matrices:
 1. Do not interpolate matrix entries. Take each key apart into parameters that can be interpolated
    one by one (Thomas's *unmatrix*, Graphics Gems II pp. 320–323; here GG III.3's
    :func:`gems.transform.affine_decomposition.decompose_affine`, which returns the same scale, shear
-   and translation, and the rotation as a quaternion), interpolate those, and put the matrix back
+   and translation for keys with ``det > 0``, and the rotation as a quaternion; for a mirrored key,
+   ``det < 0``, unmatrix negates all three scales and the rotation's rows, while ``decompose_affine``
+   by default negates only ``s3`` and the third row), interpolate those, and put the matrix back
    together.
 2. Interpolate scale factors in log space: halfway between 0.5 and 2 is 1, not 1.25.
 3. Take rotations the short way, and relative to the object's own frame: express each segment as
@@ -24,7 +26,8 @@ kept as options so that their failures can be shown:
   or linearly; translation linearly, by a Catmull–Rom (cardinal) spline or a natural cubic spline,
   optionally at constant speed per segment or along the whole track; absolute or relative (the gem's
   three-step recipe); affine keys, or projective keys split by GG III.2's decomposition
-  (:func:`gems.transform.projective_decomposition.affine_then_projective`).
+  (:func:`gems.transform.projective_decomposition.affine_then_projective`), each normalised to
+  ``d* = 1`` first so that ``λ M`` and ``M`` give the same path.
 * The pieces: :func:`lerp`, :func:`lerp_log`, :func:`wrap_angle`, :func:`shortest_angle_delta`,
   :func:`euler_from_matrix`, :func:`matrix_from_euler`, :func:`spline_tangents`, :func:`spline`,
   :func:`segment_lengths`, :func:`squad_controls`.
@@ -386,6 +389,25 @@ def _spline_eval(times, p, tangents, tables, t, mode):
     return _hermite(*_segment_pieces(times, p, tangents, i), s), i, u
 
 
+def _bucketed(t, fill):
+    """``t`` flattened and padded with ``fill`` to a bucket size (at least 32, then powers of 2), and the inverse.
+
+    The jitted evaluators are compiled once per shape of ``t``; padding to a few bucket sizes lets one
+    compiled program serve every batch of 1 to 32 times (a single frame, a stencil, a short track), and
+    so on. Each time is evaluated independently, so the padding does not change the values.
+    """
+    shape, n = t.shape, int(np.prod(t.shape, dtype=np.int64))
+    m = max(32, 1 << max(n - 1, 0).bit_length())
+    flat = t.reshape(-1)
+    if m > n:
+        flat = jnp.concatenate([flat, jnp.broadcast_to(fill, (m - n,)).astype(t.dtype)])
+
+    def unpad(out):
+        return out[:n].reshape(shape + out.shape[1:])
+
+    return flat, unpad
+
+
 @functools.partial(jax.jit, static_argnames=("kind", "mode"))
 def _spline_core(times, p, t, tension, kind, mode):
     tangents = _tangents(times, p, kind, tension)
@@ -438,8 +460,10 @@ def spline(times, points, t, *, kind: str = "catmull_rom", tension=0.0, constant
     p = _points(times, points)
     t = as_float(t, "t")
     dtype = jnp.result_type(times, p, t)
-    return _spline_core(times.astype(dtype), p.astype(dtype), t.astype(dtype), as_float(tension, "tension").astype(dtype),
-                        kind=kind, mode=_speed_mode(constant_speed))
+    flat, unpad = _bucketed(t.astype(dtype), times[0].astype(dtype))
+    out = _spline_core(times.astype(dtype), p.astype(dtype), flat, as_float(tension, "tension").astype(dtype),
+                       kind=kind, mode=_speed_mode(constant_speed))
+    return unpad(out)
 
 
 def segment_lengths(times, points, *, kind: str = "catmull_rom", tension=0.0) -> jax.Array:
@@ -512,7 +536,7 @@ def _squad_controls(times, q):
     q = _quaternion_chain(q)
     L = quat.log(quat.multiply(quat.conjugate(q[:-1]), q[1:]))[:, 1:]  # (K-1, 3)
     h = jnp.diff(times)[:, None]
-    inner = (h[1:] * L[:-1] - h[:-1] * L[1:]) / (2 * (h[:-1] + h[1:]))
+    inner = safe_div(h[1:] * L[:-1] - h[:-1] * L[1:], 2 * (h[:-1] + h[1:]))  # (0 only for two empty segments)
     a = jnp.concatenate([jnp.zeros_like(L[:1]), inner, jnp.zeros_like(L[:1])])
     s = quat.multiply(q, quat.exp(jnp.concatenate([jnp.zeros_like(a[:, :1]), a], axis=-1)))
     return q, s
@@ -531,12 +555,39 @@ def _squad(q0, q1, s0, s1, u):
     return _slerp_along(quat.slerp(q0, q1, u), _slerp_along(s0, s1, u), 2 * u * (1 - u))
 
 
+def _normalised_perspective(M):
+    """Projective keys ``M = P* A`` (GG III.2's second decomposition), each divided by its ``d*`` first.
+
+    ``λ M`` is the same projective map as ``M`` for any ``λ != 0``; its factors are ``Ω`` (unchanged),
+    ``λ d*`` and an affine part whose linear part and translation are ``λ`` times those of ``M``'s.
+    Dividing each key by its ``d*`` removes ``λ``: the affine factors ``A / d*`` (linear part and
+    translation divided) and the ``Ω`` returned are the same for ``M`` and ``λ M``, negative ``λ``
+    included, and ``d* = 1`` throughout. ``d* != 0`` for every nonsingular key (``det M = det L · d*``),
+    so the division is always defined, unlike unmatrix's division by ``M33``, which may be 0.
+    """
+    pf = affine_then_projective(M)  # M = P* A, P* = [[I, 0], [Ωᵀ, d*]]
+    top = pf.affine[..., :3, :] / pf.d_star[..., None, None]
+    A = jnp.concatenate([top, pf.affine[..., 3:, :]], axis=-2)
+    return A, pf.omega
+
+
+def _pass_times(times, tables):
+    """When the keys are passed at one speed along the whole track: ``t_0 + (cumulative length / total) T``.
+
+    A track of zero length keeps the key times (as :func:`_track_locate` does)."""
+    seg = tables[:, -1]
+    cum = jnp.concatenate([jnp.zeros_like(seg[:1]), jnp.cumsum(seg)])
+    total = cum[-1]
+    passes = times[0] + safe_div(cum, total) * (times[-1] - times[0])
+    passes = passes.at[-1].set(times[-1])
+    return jnp.where(total > 0, passes, times)
+
+
 @functools.partial(jax.jit, static_argnames=("translation", "mode", "rotation", "relative", "perspective"))
 def _prepare(times, M, tension, translation, mode, rotation, relative, perspective):
     """Everything that depends on the keys only: per-segment start and end components, ``(K-1, ...)``."""
     if perspective:
-        pf = affine_then_projective(M)  # M = P* A, P* = [[I, 0], [Ωᵀ, d*]]
-        M, proj = pf.affine, jnp.concatenate([pf.omega, pf.d_star[:, None]], axis=-1)
+        M, proj = _normalised_perspective(M)
     else:
         proj = None
     keys = decompose_affine(M)
@@ -544,6 +595,8 @@ def _prepare(times, M, tension, translation, mode, rotation, relative, perspecti
     tangents = _tangents(times, pos, translation, tension)
     tables = _length_tables(times, pos, tangents) if mode is not None else None
     squad_s = None
+    # squad's durations: the key times, or with one speed along the track the times the keys are passed
+    squad_times = _pass_times(times, tables) if mode == "track" else times
     if relative:
         L = M[..., :3, :3]
         f = decompose_linear(jnp.linalg.solve(L[:-1], L[1:]))  # D_i = L_i⁻¹ L_(i+1)
@@ -560,7 +613,7 @@ def _prepare(times, M, tension, translation, mode, rotation, relative, perspecti
         s0, s1 = keys.scale[:-1], keys.scale[1:]
         h0, h1 = keys.shear[:-1], keys.shear[1:]
         if rotation == "squad":
-            r, sq = _squad_controls(times, keys.quaternion)
+            r, sq = _squad_controls(squad_times, keys.quaternion)
             squad_s = (sq[:-1], sq[1:])
         else:
             r = keys.quaternion if rotation == "slerp" else euler_from_matrix(keys.rotation)
@@ -589,9 +642,9 @@ def _evaluate(times, prep, t, scale, rotation, mode):
     top = jnp.concatenate([lin, pos[..., :, None]], axis=-1)
     if prep["p0"] is None:
         bottom = jnp.broadcast_to(jnp.array([0.0, 0.0, 0.0, 1.0], top.dtype), top.shape[:-2] + (1, 4))
-    else:  # P*(u) A(u): the last row is (Ωᵀ L, Ω · t + d*), with (Ω, d*) blended linearly
+    else:  # P*(u) A(u) with d* = 1: the last row is (Ωᵀ L, Ω · t + 1), with Ω blended linearly
         w = prep["p0"][i] + ub * (prep["p1"][i] - prep["p0"][i])
-        bottom = (jnp.einsum("...i,...ij->...j", w[..., :3], top) + w[..., 3:] * jnp.array([0.0, 0.0, 0.0, 1.0], top.dtype))[..., None, :]
+        bottom = (jnp.einsum("...i,...ij->...j", w, top) + jnp.array([0.0, 0.0, 0.0, 1.0], top.dtype))[..., None, :]
     return jnp.concatenate([top, bottom], axis=-2)
 
 
@@ -628,14 +681,16 @@ def interpolate(
         "subdividing motion"); keys are still reached at their times. ``"track"``: one speed along the
         whole translation path; every key (its whole matrix) is then reached when the path passes its
         position, at the time that splits the duration in proportion to arc length, and the other
-        parts of a segment follow the fraction of its length covered. See :func:`spline`.
+        parts of a segment follow the fraction of its length covered. With ``rotation="squad"`` the
+        control points are then computed from those pass times, so the angular velocity stays
+        continuous where the keys are passed. See :func:`spline`.
     scale : {"log", "linear"}
         Per segment, ``|s|`` geometric (the gem) or linear.
     rotation : {"slerp", "squad", "euler"}
         ``"slerp"``: per segment, slerp of the key quaternions (shortest arc, constant angular speed;
         the angular velocity jumps at keys). ``"squad"``: Shoemake's spherical quadrangle across all
         keys, with the control points of :func:`squad_controls` (C¹ in time: the angular velocity is
-        continuous at the keys, for any key times). ``"euler"``: linear interpolation of Thomas's
+        continuous at the keys, for any key times, and at the pass times with ``constant_speed="track"``). ``"euler"``: linear interpolation of Thomas's
         Euler angles (what an unmatrix-based system does; shown in the chapter to fail).
     relative : bool
         The gem's recipe: interpolate each segment as the motion ``D = L_i⁻¹ L_(i+1)`` of the linear
@@ -646,14 +701,18 @@ def interpolate(
     perspective : bool
         Accept projective keys ``[[L, t], [nᵀ, d]]``: each is split by GG III.2's second decomposition
         (:func:`gems.transform.projective_decomposition.affine_then_projective`) as
-        ``M = P* A``, ``P* = [[I, 0], [Ωᵀ, d*]]``; the affine factor ``A`` is interpolated as above
-        and the perspective parameters ``(Ω, d*)`` linearly (the gem, p. 123), then ``P*(u) A(u)``.
+        ``M = P* A``, ``P* = [[I, 0], [Ωᵀ, d*]]``, and divided by its ``d*`` (``d* != 0`` for a
+        nonsingular key), so that ``d* = 1``: a key and any nonzero multiple of it, negative ones
+        included, are the same projective map and give the same path. The affine factor ``A / d*``
+        is interpolated as above and the perspective vector ``Ω`` linearly (the gem, p. 123), then
+        ``P*(u) A(u)``. The result is normalised the same way: at a key time it is ``M_k / d*_k``.
 
     Returns
     -------
     jax.Array, shape ``t.shape + (4, 4)``
         The interpolated matrices. At ``t = times[k]`` they equal the keys (to rounding), except
-        with ``constant_speed="track"``, which passes the keys at other times.
+        with ``constant_speed="track"``, which passes the keys at other times, and with
+        ``perspective=True``, which returns the keys divided by their ``d*``.
 
     Notes
     -----
@@ -667,15 +726,21 @@ def interpolate(
 
     Keys whose determinants (or, with ``perspective``, whose ``d*``) have opposite signs cannot be
     joined by nonsingular matrices: called eagerly that raises ``ValueError``; under ``jit`` (with
-    ``scale="log"``) the sign of the segment's first key is used throughout. A singular key and a
+    ``scale="log"``) the sign of the segment's first key is used throughout. With ``perspective``
+    the sign compared is that of ``det M`` (``4 × 4``), which does not change when a key is
+    multiplied by a negative number. A singular key and a
     non-finite key raise ``ValueError`` eagerly; under ``jit`` they give NaN. A NaN evaluation time
-    gives NaN.
+    gives NaN. Key times that are not strictly increasing (unsorted or repeated) raise ``ValueError``
+    eagerly; under ``jit`` nothing is checked and they give silent garbage: wrong segments, or
+    inf/NaN from the zero durations of repeated times.
 
     Differentiable in the keys and in ``t``. At a key time the derivative in ``t`` is that of the
     segment starting there (the last key: ending there): the velocity of a Catmull–Rom or natural
     translation and the angular velocity of squad are continuous there, while slerp's angular
     velocity, linear scale and shear rates, and the speed of ``constant_speed="segment"`` jump, and
-    the right-sided value is returned. Jit with the options static, e.g. ``jax.jit(interpolate,
+    the right-sided value is returned. The times ``t`` are flattened and padded to 32 or the next
+    power of two before the compiled evaluator runs, so that batches of different sizes share one
+    compiled program (compiling dominates the cost of short batches). Jit with the options static, e.g. ``jax.jit(interpolate,
     static_argnames=("translation", "constant_speed", "scale", "rotation", "relative", "perspective"))``.
     """
     _check_kind(translation)
@@ -699,12 +764,9 @@ def interpolate(
     if is_concrete(M):
         if perspective:
             pf = affine_then_projective(M)  # raises where L is singular
-            affine, d_star = pf.affine, np.asarray(pf.d_star, np.float64)
-            if np.any(d_star == 0):
+            if np.any(np.asarray(pf.d_star) == 0):
                 raise ValueError("a key is singular (d* = d - t . L^-T n = 0): it has no inverse to interpolate")
-            if np.any(np.sign(d_star[1:]) != np.sign(d_star[:-1])):
-                raise ValueError("consecutive keys have perspective parts d* of opposite sign: the blend would pass "
-                                 "through a singular matrix")
+            affine = _normalised_perspective(M)[0]  # det of its 3x3 part has the sign of det M (4x4)
         else:
             affine = M
             if not np.allclose(np.asarray(M[:, 3]), [0.0, 0.0, 0.0, 1.0], rtol=0, atol=0):
@@ -715,4 +777,5 @@ def interpolate(
             raise ValueError("consecutive keys have determinants of opposite sign: no nonsingular motion joins them")
     prep = _prepare(times, M, as_float(tension, "tension").astype(dtype), translation=translation,
                     mode=mode, rotation=rotation, relative=bool(relative), perspective=bool(perspective))
-    return _evaluate(times, prep, t, scale=scale, rotation=rotation, mode=mode)
+    flat, unpad = _bucketed(t, times[0])
+    return unpad(_evaluate(times, prep, flat, scale=scale, rotation=rotation, mode=mode))

@@ -603,19 +603,18 @@ def test_constant_speed_across_the_whole_track(x64):
     lengths = np.asarray(kf.segment_lengths(times, pos))
     total, T = lengths.sum(), CHAPTER_TIMES[-1] - CHAPTER_TIMES[0]
     passes = CHAPTER_TIMES[0] + np.concatenate([[0.0], np.cumsum(lengths)]) / total * T  # when each key is passed
-    # the key positions, at the pass times
-    at = np.asarray(kf.spline(times, pos, jnp.asarray(passes), constant_speed="track"))
-    np.testing.assert_allclose(at, CHAPTER_POS, atol=1e-9)
-    # one speed everywhere, at the pass times too (central differences, and jacfwd)
+    # positions and exact velocities (forward mode, one pass: each position depends on its own time only) at the
+    # pass times, and either side of a grid of times and of the passes for central differences
     h = 1e-5
     ts = np.concatenate([np.linspace(0.01, 2.99, N), passes[1:-1]])
-    ahead = np.asarray(kf.spline(times, pos, jnp.asarray(ts + h), constant_speed="track"))
-    behind = np.asarray(kf.spline(times, pos, jnp.asarray(ts - h), constant_speed="track"))
-    np.testing.assert_allclose(np.linalg.norm(ahead - behind, axis=-1) / (2 * h), total / T, rtol=1e-5)
-    v = jax.vmap(jax.jacfwd(lambda s: kf.spline(times, pos, s, constant_speed="track")))(jnp.asarray(passes))
-    np.testing.assert_allclose(np.linalg.norm(v, axis=-1), total / T, rtol=1e-7)
+    everywhere = jnp.asarray(np.concatenate([passes, ts + h, ts - h]))
+    p, v = (np.asarray(a) for a in jax.jvp(lambda s: kf.spline(times, pos, s, constant_speed="track"), (everywhere,), (jnp.ones_like(everywhere),)))
+    np.testing.assert_allclose(p[:4], CHAPTER_POS, atol=1e-9)  # the key positions, at the pass times
+    ahead, behind = p[4 : 4 + len(ts)], p[4 + len(ts) :]
+    np.testing.assert_allclose(np.linalg.norm(ahead - behind, axis=-1) / (2 * h), total / T, rtol=1e-5)  # one speed
+    np.testing.assert_allclose(np.linalg.norm(v, axis=-1), total / T, rtol=1e-7)  # the same, exactly, passes included
     # negative control: per-segment constant speed changes speed at the keys
-    per = jax.vmap(jax.jacfwd(lambda s: kf.spline(times, pos, s, constant_speed=True)))(times[:-1])
+    per = jax.vmap(jax.jacfwd(lambda s: kf.spline(times, pos, s, constant_speed=True)))(times)
     assert np.ptp(np.linalg.norm(per, axis=-1)) > 0.5
     # the whole key matrix is reached where its position is passed
     M = compose_affine(jnp.array([[1.0, 1, 1], [2, 0.5, 1], [1, 1, 1.5], [0.5, 0.5, 0.5]]), None,
@@ -638,26 +637,28 @@ def _projective(M, omega, d_star):
 def test_perspective_keys(x64):
     from gems.transform.projective_decomposition import affine_then_projective
 
-    times, A, _, _ = _keys()
-    omega = np.array([[0.0, 0, 0], [0.1, -0.05, 0.2], [0.0, 0.3, -0.1], [-0.2, 0.1, 0.05]])
-    d_star = np.array([1.0, 1.5, 0.8, 2.0])
-    M = jnp.asarray(np.stack([_projective(A[k], omega[k], d_star[k]) for k in range(4)]))
+    times, A, M, omega, d_star = _perspective_track()
     t = jnp.concatenate([times, jnp.linspace(0.05, 2.95, N - 4)])
     out = kf.interpolate(times, M, t, perspective=True)
-    np.testing.assert_allclose(out[:4], M, atol=1e-12)  # the key matrices at the key times
-    # between keys: the affine factor is the affine interpolation, (Ω, d*) the linear blend
+    np.testing.assert_allclose(out[:4], M / d_star[:, None, None], atol=1e-12)  # the keys (normalised) at the key times
+    # between keys: the affine factor is the affine interpolation of the keys' A / d*, Ω the linear blend, d* = 1
     f = affine_then_projective(out[4:])
-    np.testing.assert_allclose(f.affine, kf.interpolate(times, A, t[4:]), atol=1e-12)
+    A_norm = jnp.asarray(A).at[:, :3, :].divide(jnp.asarray(d_star)[:, None, None])
+    np.testing.assert_allclose(f.affine, kf.interpolate(times, A_norm, t[4:]), atol=1e-12)
     T = np.asarray(times)
-    blend = np.stack([np.interp(np.asarray(t[4:]), T, c) for c in np.concatenate([omega, d_star[:, None]], 1).T], -1)
-    np.testing.assert_allclose(np.concatenate([f.omega, f.d_star[:, None]], -1), blend, atol=1e-12)
+    blend = np.stack([np.interp(np.asarray(t[4:]), T, c) for c in omega.T], -1)
+    np.testing.assert_allclose(f.omega, blend, atol=1e-12)
+    np.testing.assert_allclose(f.d_star, 1.0, atol=1e-12)
     # affine keys: the same as without the option
     np.testing.assert_allclose(kf.interpolate(times, A, t, perspective=True), kf.interpolate(times, A, t), atol=1e-13)
     with pytest.raises(ValueError, match="perspective=True"):
         kf.interpolate(times, M, t)
-    flipped = M.at[2].multiply(-1.0)  # d* < 0 at one key only (and det L flips too)
+    # det M (4x4) of opposite signs: L and t of one key negated, not its last row (negating all of it is the same map)
+    flipped = M.at[2, :3].multiply(-1.0)
     with pytest.raises(ValueError, match="opposite sign"):
         kf.interpolate(times, flipped, t, perspective=True)
+    with pytest.raises(ValueError, match="singular"):
+        kf.interpolate(times, M.at[1, 3].set(0.0), t, perspective=True)  # last row 0: d* = 0
 
 
 # ------------------------------------------------------------------ the gem's axis problem, in general; unmatrix.c
@@ -672,13 +673,11 @@ def test_relative_euler_blend_leaves_a_general_axis(x64):
     axes /= np.linalg.norm(axes, axis=1, keepdims=True)
     u = np.linspace(0, 1, N)
     worst = {}
-    for deg in (10, 90):
-        w = 0.0
-        for axis in axes:
-            e = np.asarray(kf.euler_from_matrix(Rotation.from_rotvec(axis * deg * DEG).as_matrix()))
-            path = Rotation.from_matrix(np.asarray(kf.matrix_from_euler(u[:, None] * e)))
-            w = max(w, ((path * Rotation.from_rotvec(u[:, None] * axis * deg * DEG).inv()).magnitude()).max())
-        worst[deg] = w / DEG
+    for deg in (10, 90):  # all 20 axes in one call each (eager calls in a loop cost more than the maths)
+        e = np.asarray(kf.euler_from_matrix(Rotation.from_rotvec(axes * deg * DEG).as_matrix()))  # (20, 3)
+        path = Rotation.from_matrix(np.asarray(kf.matrix_from_euler(u[None, :, None] * e[:, None, :])).reshape(-1, 3, 3))
+        ideal = Rotation.from_rotvec((u[None, :, None] * axes[:, None, :] * deg * DEG).reshape(-1, 3))
+        worst[deg] = (path * ideal.inv()).magnitude().max() / DEG
     assert 0.02 < worst[10] < 0.2
     assert worst[90] > 10
     assert worst[90] / worst[10] > 81  # faster than (90/10)²
@@ -703,3 +702,59 @@ def test_unmatrix_gimbal_branch_uses_the_wrong_entry():
         np.testing.assert_allclose(rebuilt(right), R, atol=1e-12)
     # and the branch is unreachable in double precision: cos(asin(1)) is not 0
     assert np.cos(np.arcsin(1.0)) != 0.0
+
+
+# ------------------------------------------------------------------ second review: key scale, squad at the passes
+
+
+def _perspective_track():
+    times, A, _, _ = _keys()
+    omega = np.array([[0.0, 0, 0], [0.1, -0.05, 0.2], [0.0, 0.3, -0.1], [-0.2, 0.1, 0.05]])
+    d_star = np.array([1.0, 1.5, 0.8, 2.0])
+    return times, A, jnp.asarray(np.stack([_projective(A[k], omega[k], d_star[k]) for k in range(4)])), omega, d_star
+
+
+def test_perspective_path_does_not_depend_on_the_scale_of_a_key(x64):
+    # lambda M is the same projective map as M: the interpolated path must not change, for any nonzero lambda
+    # per key, negative ones included (they used to be refused as "d* of opposite sign"), from 1e-12 to 1e12.
+    times, _, M, _, d_star = _perspective_track()
+    t = jnp.concatenate([times, jnp.linspace(0.05, 2.95, N - 4)])
+    ref = np.asarray(kf.interpolate(times, M, t, perspective=True))
+    np.testing.assert_allclose(ref[:4], np.asarray(M) / d_star[:, None, None], atol=1e-12)  # keys, normalised to d* = 1
+    for lam in ([2.0, 1.0, 1.0, 1.0], [1.0, -1.0, 1.0, -3.0], [1e-12, -1e12, 7.0, -1e-6]):
+        scaled = jnp.asarray(np.asarray(lam)[:, None, None] * np.asarray(M))
+        np.testing.assert_allclose(kf.interpolate(times, scaled, t, perspective=True), ref, atol=1e-11, err_msg=str(lam))
+    # the reviewer's case: keys I and 2I are the same map, so every frame between them is I
+    two = jnp.asarray(np.stack([np.eye(4), 2 * np.eye(4)] * 2))
+    np.testing.assert_allclose(kf.interpolate(times, two, t, perspective=True), np.broadcast_to(np.eye(4), (N, 4, 4)), atol=1e-14)
+
+
+def _body_rates_exact(times, M, ts, **opts):
+    """Body angular velocity vee(Rᵀ dR/dt) at times ts, with jacfwd (exact, no differences)."""
+    def f(s):
+        return kf.interpolate(times, M, s, **opts)
+
+    out, dout = jax.jvp(f, (ts,), (jnp.ones_like(ts),))  # each frame depends on its own time only: one pass
+    W = np.einsum("nji,njk->nik", np.asarray(out)[:, :3, :3], np.asarray(dout)[:, :3, :3])
+    return np.stack([W[:, 2, 1], W[:, 0, 2], W[:, 1, 0]], axis=-1), np.asarray(out)
+
+
+def test_squad_at_one_speed_is_c1_where_the_keys_are_passed(x64):
+    # constant_speed="track" passes the keys at other times than their key times; squad's control points
+    # must use those pass times, or the angular velocity jumps at every pass (it jumped by 0.3 rad/s here).
+    times, pos = jnp.asarray(CHAPTER_TIMES), jnp.asarray(CHAPTER_POS)
+    q = quat.from_axis_angle(jnp.array([[0.0, 0, 1], [0, 0, 1], [1, 1, 0], [0, 1, 0]]), jnp.radians(jnp.array([0.0, 170, 120, -60])))
+    M = compose_affine(jnp.ones(3), None, q, pos)
+    lengths = np.asarray(kf.segment_lengths(times, pos))
+    passes = np.concatenate([[0.0], np.cumsum(lengths)]) / lengths.sum() * 3.0
+    eps = 1e-9
+    ts = jnp.asarray(np.concatenate([passes[1:3] - eps, passes[1:3] + eps, passes]))
+    w, out = _body_rates_exact(times, M, ts, rotation="squad", constant_speed="track")
+    np.testing.assert_allclose(w[:2], w[2:4], atol=1e-6)
+    # the common rate is the rotational Catmull-Rom tangent over the pass times
+    keys = Rotation.from_quat(np.asarray(q), scalar_first=True)
+    for j, k in enumerate((1, 2)):
+        ref = ((keys[k - 1].inv() * keys[k]).as_rotvec() + (keys[k].inv() * keys[k + 1]).as_rotvec()) / (passes[k + 1] - passes[k - 1])
+        np.testing.assert_allclose(w[j + 2], ref, atol=1e-8)
+    # and the keys are still reached where they are passed
+    np.testing.assert_allclose(out[4:], M, atol=1e-9)
