@@ -13,6 +13,7 @@ parts:
           - file: book/part1_image/i_1_bitmap_stretching
           - file: book/part1_image/i_3_bitmap_scaling
           - file: book/part1_image/i_4_color_reduction
+          - file: book/part1_image/i_5_compact_isocontours
           - file: book/part1_image/i_7_bitmap_compositing
           - file: book/part1_image/i_8_depth_of_field
   - caption: "Part III: Modeling and transformations"
