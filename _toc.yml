@@ -14,8 +14,10 @@ parts:
           - file: book/part1_image/i_3_bitmap_scaling
           - file: book/part1_image/i_4_color_reduction
           - file: book/part1_image/i_5_compact_isocontours
+          - file: book/part1_image/i_6_isovalue_contours
           - file: book/part1_image/i_7_bitmap_compositing
           - file: book/part1_image/i_8_depth_of_field
+          - file: book/part1_image/i_9_boundary_generator
   - caption: "Part III: Modeling and transformations"
     chapters:
       - file: book/part3_modeling/index
