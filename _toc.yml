@@ -11,6 +11,7 @@ parts:
       - file: book/part1_image/index
         sections:
           - file: book/part1_image/i_1_bitmap_stretching
+          - file: book/part1_image/i_2_filtered_rescaling
           - file: book/part1_image/i_3_bitmap_scaling
           - file: book/part1_image/i_4_color_reduction
           - file: book/part1_image/i_5_compact_isocontours
