@@ -117,7 +117,7 @@ claims:
       The stretcher is very efficient and fast (suited to real-time painting programs).
     status: not-checkable
     why: >-
-      A statement about 1990 CPUs, where a multiply and a divide per pixel were expensive. Today the index map is computed once per size and the cost is the gather; the benchmark (bench_stretch) compares it with jax.image.resize, Pillow and OpenCV for information only.
+      A statement about 1990 CPUs, where a multiply and a divide per pixel were expensive. Today the index map is computed once per size and the cost is the gather; the benchmark (bench_stretch) compares it with jax.image.resize, Pillow and OpenCV (INTER_NEAREST and INTER_NEAREST_EXACT), each first checked against its own rule, for information only.
     section: The gem's claims, checked
   - id: i-1-rect-stretch
     page: "411-413"

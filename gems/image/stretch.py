@@ -12,9 +12,11 @@ stepper reads, at destination pixel ``i``,
 the source pixel nearest to the evenly spaced position ``i dy / dx``, ties rounded up. End points map to
 end points (``s_0 = 0``, ``s_dx = dy``).
 
-This is **not** the pixel-centred nearest neighbour of ``jax.image.resize(..., "nearest")`` and Pillow's
-``Image.NEAREST`` (``floor((i + 1/2) n_src / n_dst)``), nor OpenCV's ``INTER_NEAREST``
-(``floor(i n_src / n_dst)``): the zoom factor here is ``(n_src - 1) / (n_dst - 1)``. When magnifying the
+This is **not** the pixel-centred nearest neighbour ``floor((i + 1/2) n_src / n_dst)`` of
+``jax.image.resize(..., "nearest")``, Pillow's ``Image.NEAREST`` (which rounds some exact ties down) and
+OpenCV's ``INTER_NEAREST_EXACT`` (16.16 fixed point: some ties down and, on long lines, some indices next to
+ties one off), nor OpenCV's ``INTER_NEAREST`` (``floor(i n_src / n_dst)`` in floating point, some exact ties one
+lower): the zoom factor here is ``(n_src - 1) / (n_dst - 1)``. When magnifying the
 index differs from the pixel-centred one by at most 1; when minifying by a factor ``f`` it can differ by
 about ``(f - 1) / 2``, because the pixel-centred rule skips the first ``floor(f / 2)`` and the last
 ``ceil(f / 2) - 1`` source pixels, while the stepper always reads both end pixels.
@@ -82,6 +84,12 @@ def _check_scan_range(n_dst: int, n_src: int) -> None:
         raise ValueError(f"n_dst = {n_dst} and n_src = {n_src} must be at most 2**29 for the int32 error term")
 
 
+def _check_index_range(n_src: int) -> None:
+    """The indices are returned as int32."""
+    if n_src - 1 > _INT32_MAX:
+        raise ValueError(f"n_src = {n_src} is too large: source indices must fit in int32 (n_src <= 2**31)")
+
+
 def _closed_form(i, dx, dy):
     """Round-half-up ``i dy / dx`` with int32 ops (``dx``, ``dy`` may be traced); ``dx == 0`` reads index 0."""
     safe = jnp.maximum(dx, 1)
@@ -115,7 +123,7 @@ def stretch_indices(n_dst: int, n_src: int, reverse: bool = False) -> jax.Array:
     Raises
     ------
     ValueError
-        If a size is not a positive integer.
+        If a size is not a positive integer, or ``n_src > 2**31`` (the indices would not fit in int32).
 
     Notes
     -----
@@ -128,6 +136,7 @@ def stretch_indices(n_dst: int, n_src: int, reverse: bool = False) -> jax.Array:
     a jitted computation as a constant.
     """
     n_dst, n_src = _size(n_dst, "n_dst"), _size(n_src, "n_src")
+    _check_index_range(n_src)
     dx, dy = n_dst - 1, n_src - 1
     s = _closed_form_np(np.arange(n_dst), dx, dy)
     return jnp.asarray(dy - s if reverse else s, jnp.int32)
@@ -229,6 +238,12 @@ def rect_stretch(img, out_hw: tuple[int, int], reverse: tuple[bool, bool] = (Fal
     reverse : (bool, bool)
         Flip rows and/or columns while stretching (the C code's reversed rectangle corners).
 
+    Raises
+    ------
+    ValueError
+        If ``img`` has fewer than two axes or is empty, ``out_hw`` is not a pair of positive integers, or
+        ``reverse`` is not a pair of booleans.
+
     Returns
     -------
     array, shape (out_h, out_w, C...), dtype of ``img``
@@ -241,8 +256,10 @@ def rect_stretch(img, out_hw: tuple[int, int], reverse: tuple[bool, bool] = (Fal
     one column; this version does not.
     """
     img = _check_image(img)
-    if len(out_hw) != 2:
-        raise ValueError(f"out_hw must be (height, width), got {out_hw!r}")
+    if not isinstance(out_hw, (tuple, list)) or len(out_hw) != 2:
+        raise ValueError(f"out_hw must be a pair (height, width), got {out_hw!r}")
+    if not isinstance(reverse, (tuple, list)) or len(reverse) != 2 or not all(isinstance(f, (bool, np.bool_)) for f in reverse):
+        raise ValueError(f"reverse must be a pair of booleans (rows, columns), got {reverse!r}")
     out_h, out_w = _size(out_hw[0], "out_hw[0]"), _size(out_hw[1], "out_hw[1]")
     rows = stretch_indices(out_h, img.shape[0], bool(reverse[0]))
     cols = stretch_indices(out_w, img.shape[1], bool(reverse[1]))
@@ -272,6 +289,12 @@ def span_stretch(img, left, right, out_w: int):
     mask : bool array, shape (H, out_w)
         True on the spans (clipped to ``0 .. out_w - 1``).
 
+    Raises
+    ------
+    ValueError
+        Outside ``jit``: bad shapes, non-integer or boolean span ends, ends outside the int32 range, or a span so
+        long that ``2 (right - left)(W - 1)`` overflows int32. Under ``jit`` only shapes and dtypes are checked.
+
     Notes
     -----
     Under ``jit`` the span ends are not checked; spans reaching outside ``0 .. out_w - 1`` are clipped (the
@@ -282,16 +305,25 @@ def span_stretch(img, left, right, out_w: int):
     img = _check_image(img)
     out_w = _size(out_w, "out_w")
     h, w = img.shape[:2]
-    left = jnp.asarray(left)
-    right = jnp.asarray(right)
+    ends = []
     for name, a in (("left", left), ("right", right)):
+        if not isinstance(a, jax.Array):
+            a = np.asarray(a)  # host values keep their 64 bits until they are checked
         if a.shape != (h,):
             raise ValueError(f"{name} must have shape ({h},), one entry per row of img, got {a.shape}")
+        if a.dtype == bool:
+            raise ValueError(f"{name} must hold integer column numbers, got booleans")
         _validate.check_integer(a, name)
+        if _validate.is_concrete(a):
+            v = np.asarray(a)
+            if v.size and (np.min(v) < -_INT32_MAX or np.max(v) > _INT32_MAX):
+                raise ValueError(f"{name} must fit in 32-bit integers, got values in [{np.min(v)}, {np.max(v)}]")
+        ends.append(a)
+    left, right = ends
     _check_no_overflow(out_w, w)
-    if _validate.is_concrete(left, right) and h:
-        _check_no_overflow(int(np.max(np.asarray(right) - np.asarray(left))) + 1, w)
-    left, right = left.astype(jnp.int32), right.astype(jnp.int32)
+    if _validate.is_concrete(left, right):
+        _check_no_overflow(int(np.max(np.asarray(right, np.int64) - np.asarray(left, np.int64))) + 1, w)
+    left, right = jnp.asarray(left).astype(jnp.int32), jnp.asarray(right).astype(jnp.int32)
     j = jnp.arange(out_w, dtype=jnp.int32)[None, :]
     dx = (right - left)[:, None]
     mask = (j >= left[:, None]) & (j <= right[:, None])

@@ -3,13 +3,15 @@
 Independent references: exact rationals (``fractions.Fraction``), pure-Python reference models of the
 behaviour of the book's C code (``Stretch``, ``RectStretch``, ``CircleStretch``/``Stretch2Lines``) and of
 its printed pseudocode, each with an iteration cap so that a hang shows as an exception instead of a
-hung test; ``jax.image.resize`` and Pillow for the pixel-centred convention.
+hung test; ``jax.image.resize``, Pillow and OpenCV (``INTER_NEAREST``, ``INTER_NEAREST_EXACT``) for the
+conventions of today's libraries.
 """
 
 from __future__ import annotations
 
 from fractions import Fraction
 
+import cv2
 import jax
 import jax.extend.core
 import jax.numpy as jnp
@@ -199,7 +201,9 @@ def test_c_reference_model_equals_closed_form_in_all_four_directions():
             continue  # the C code hangs there (next test)
         dx, dy = n_dst - 1, n_src - 1
         s = want[k, :n_dst]
-        for sx in (1, -1):
+        # sx only moves the destination coordinate (the source sequence cannot depend on it): both signs of sy
+        # for every pair, the reversed destination for the pairs up to 24
+        for sx in (1, -1) if max(n_dst, n_src) <= 24 else (1,):
             for sy in (1, -1):
                 x0, y0 = (0, dx)[sx < 0], (0, dy)[sy < 0]
                 pairs = c_stretch(x0, x0 + sx * dx, y0, y0 + sy * dy)
@@ -390,15 +394,66 @@ def test_pillow_nearest_is_pixel_centred_but_breaks_some_ties_downwards():
 
 
 def test_opencv_inter_nearest_is_floor_of_i_times_scale():
-    cv2 = pytest.importorskip("cv2")  # optional: not a dependency of the book
-    for n_src in (2, 3, 5, 16, 64):
-        for n_dst in (1, 3, 7, 9, 16, 17, 64, 100):
+    ties = down = 0
+    for n_src in (2, 3, 5, 6, 16, 64):
+        for n_dst in (1, 3, 7, 9, 16, 17, 34, 64, 98, 100):
             got = cv2.resize(np.arange(n_src, dtype=np.float32)[None, :], (n_dst, 1), interpolation=cv2.INTER_NEAREST)[0]
             i = np.arange(n_dst)
             want = np.minimum(i * n_src // n_dst, n_src - 1)
             tie = (i * n_src) % n_dst == 0  # i n_src / n_dst an integer: floating rounding may land just below
             np.testing.assert_array_equal(got[~tie], want[~tie])
             assert np.all((got[tie] == want[tie]) | (got[tie] == want[tie] - 1))
+            ties, down = ties + tie.sum(), down + (got[tie] < want[tie]).sum()
+    assert 0 < down < ties  # e.g. 6 -> 34 pixels: pixel 17 reads source 2, where the exact rule says 3
+    got = cv2.resize(np.arange(6, dtype=np.float32)[None, :], (34, 1), interpolation=cv2.INTER_NEAREST)[0]
+    assert got[17] == 2 and 17 * 6 // 34 == 3
+    # and it is neither the stepper nor pixel-centred: 4 -> 8 reads 0 0 1 1 2 2 3 3 like the centred rule, but
+    # 3 -> 5 reads 0 0 1 1 2 (centred: 0 0 1 2 2; stepper: 0 1 1 2 2)
+    got = cv2.resize(np.arange(3, dtype=np.float32)[None, :], (5, 1), interpolation=cv2.INTER_NEAREST)[0]
+    assert got.tolist() == [0, 0, 1, 1, 2] and centred(5, 3).tolist() == [0, 0, 1, 2, 2]
+    assert np.asarray(st.stretch_indices(5, 3)).tolist() == [0, 1, 1, 2, 2]
+
+
+def cv2_nearest_exact(n_dst, n_src):
+    """A model of OpenCV's INTER_NEAREST_EXACT (bit-exact in 16.16 fixed point), exact integers."""
+    x = np.arange(n_dst, dtype=np.int64)
+    ifx = ((n_src << 16) + n_dst // 2) // n_dst
+    return np.minimum((ifx // 2 - n_src % 2 + x * ifx) >> 16, n_src - 1)
+
+
+def test_opencv_inter_nearest_exact_is_pixel_centred_but_breaks_some_ties_downwards():
+    ties = down = 0
+    for n_src in (2, 3, 5, 16, 64):
+        line = np.arange(n_src, dtype=np.float32)[None, :]
+        for n_dst in (1, 3, 5, 7, 9, 16, 17, 64, 100):
+            got = cv2.resize(line, (n_dst, 1), interpolation=cv2.INTER_NEAREST_EXACT)[0].astype(int)
+            c = centred(n_dst, n_src)
+            tie = ((2 * np.arange(n_dst) + 1) * n_src) % (2 * n_dst) == 0
+            np.testing.assert_array_equal(got[~tie], c[~tie], err_msg=str((n_dst, n_src)))
+            assert np.all((got[tie] == c[tie]) | (got[tie] == c[tie] - 1))
+            ties, down = ties + tie.sum(), down + (got[tie] < c[tie]).sum()
+    assert 0 < down < ties
+    # 2 -> 5 pixels: the centre of pixel 2 falls exactly on the border of the two source pixels
+    two = np.arange(2, dtype=np.float32)[None, :]
+    assert cv2.resize(two, (5, 1), interpolation=cv2.INTER_NEAREST_EXACT)[0].tolist() == [0, 0, 0, 1, 1]
+    assert centred(5, 2).tolist() == [0, 0, 1, 1, 1]
+    # not the same tie rule as Pillow's: 2 -> 7 is [0, 0, 0, 0, 1, 1, 1] in Pillow and centred here
+    assert cv2.resize(two, (7, 1), interpolation=cv2.INTER_NEAREST_EXACT)[0].tolist() == centred(7, 2).tolist()
+    # what it computes: 16.16 fixed point, step ifx = round(2**16 n_src / n_dst), start ifx // 2 - n_src % 2
+    for n_src, n_dst in [(1024, 1300), (1024, 390), (512, 4097), (1000, 129), (7, 1500), (2048, 700)]:
+        got = cv2.resize(np.arange(n_src, dtype=np.float32)[None, :], (n_dst, 1), interpolation=cv2.INTER_NEAREST_EXACT)[0]
+        np.testing.assert_array_equal(got.astype(np.int64), cv2_nearest_exact(n_dst, n_src), err_msg=str((n_dst, n_src)))
+    # which, on long lines, is off the pixel-centred rule by one also next to (not on) the ties
+    i = np.arange(1300)
+    c, tie = centred(1300, 1024), ((2 * i + 1) * 1024) % 2600 == 0
+    off = cv2_nearest_exact(1300, 1024) != c
+    assert np.flatnonzero(off & ~tie).tolist() == [1283]  # centre at 1011.003: just past a border, read as 1010
+    # on a 2-D image it is separable, like the others: rows and columns follow the same 1-D rule
+    grid = (np.arange(5)[:, None] * 16 + np.arange(9)[None, :]).astype(np.float32)
+    got = cv2.resize(grid, (4, 11), interpolation=cv2.INTER_NEAREST_EXACT).astype(int)
+    rows = cv2.resize(np.arange(5, dtype=np.float32)[:, None], (1, 11), interpolation=cv2.INTER_NEAREST_EXACT)[:, 0]
+    cols = cv2.resize(np.arange(9, dtype=np.float32)[None, :], (4, 1), interpolation=cv2.INTER_NEAREST_EXACT)[0]
+    np.testing.assert_array_equal(got, rows.astype(int)[:, None] * 16 + cols.astype(int)[None, :])
 
 
 def test_integer_zoom_replicates_unevenly_and_the_gems_own_zoom_evenly():
@@ -593,3 +648,33 @@ def test_stretch_line_along_an_axis():
     np.testing.assert_array_equal(np.asarray(y), np.asarray(x)[:, np.asarray(st.stretch_indices(7, 3))])
     z = st.stretch_line(x, 5, reverse=True)
     np.testing.assert_array_equal(np.asarray(z), np.asarray(x)[..., np.asarray(st.stretch_indices(5, 4, reverse=True))])
+
+
+def test_sizes_past_int32_raise_instead_of_wrapping_around():
+    # the indices are int32: a source longer than 2**31 pixels would wrap around to negative indices
+    with pytest.raises(ValueError, match="int32"):
+        st.stretch_indices(3, 2**32)
+    with pytest.raises(ValueError, match="int32"):
+        st.stretch_indices(3, 2**31 + 5, reverse=True)
+    assert np.asarray(st.stretch_indices(3, 2**31 - 1)).tolist() == [0, 2**30 - 1, 2**31 - 2]  # the largest that fits
+
+
+def test_span_ends_past_int32_are_refused_not_truncated():
+    # int64 span ends are not silently cast to int32 (2**40 would become 0) before they are checked
+    img = jnp.ones((1, 3))
+    with pytest.raises(ValueError, match="32-bit"):
+        st.span_stretch(img, np.array([0]), np.array([2**40]), 5)
+    with pytest.raises(ValueError, match="32-bit"):
+        st.span_stretch(img, np.array([-(2**33)]), np.array([2]), 5)
+    with pytest.raises(ValueError, match="integer"):
+        st.span_stretch(img, np.array([True]), np.array([2]), 5)  # booleans are not column numbers
+
+
+def test_rect_stretch_arguments_raise_value_error():
+    img = jnp.zeros((3, 3))
+    for bad in (True, (True,), (True, False, True), "ab"):
+        with pytest.raises(ValueError, match="reverse"):
+            st.rect_stretch(img, (4, 4), reverse=bad)
+    for bad in (4, (4, 4, 4), None):
+        with pytest.raises(ValueError, match="out_hw"):
+            st.rect_stretch(img, bad)

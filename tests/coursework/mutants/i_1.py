@@ -13,10 +13,10 @@ def my_use_counts(n_dst, n_src):
         counts = np.zeros(n_src, dtype=np.int64)
         counts[0] = n_dst
         return counts
-    j = np.arange(1, n_src, dtype=object)
-    first = np.array([0] + [-((-jj * dx) // dy) for jj in j] + [n_dst], dtype=object)
-    first = np.minimum(first, n_dst)
-    return np.diff(first).astype(np.int64)
+    dtype = np.int64 if 2 * n_src * n_dst < 2**63 else object
+    j = np.arange(1, n_src).astype(dtype)
+    first = np.concatenate([np.zeros(1, dtype), -((-j * dx) // dy), np.full(1, n_dst, dtype)])
+    return np.diff(np.minimum(first, n_dst)).astype(np.int64)
     ### END SOLUTION
 ''',
 }
