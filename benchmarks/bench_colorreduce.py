@@ -1,11 +1,12 @@
-"""Colour reduction to 15 bits (GG III, I.4): ours vs Pillow's Floyd–Steinberg quantisation and a NumPy Bayer dither.
+"""Colour reduction to 15 bits (GG III, I.4): ours vs NumPy versions of the same filters and Pillow's Floyd–Steinberg.
 
 ``ours``: :func:`gems.image.colorreduce.rgbvary` (the gem's rule, noise level 2), :func:`bayer_dither` and
-:func:`floyd_steinberg`, jitted, on ``uint8`` RGB images. ``peer``: Pillow's ``Image.quantize`` of each
-channel to the 32-grey palette ``0, 8, …, 248`` with ``Dither.FLOYDSTEINBERG`` (the closest library routine
-to "reduce to 15 bits with error diffusion"; its rounding differs from ours, so only shapes and the palette are
-checked), and the same ordered dither written in NumPy. ``floor``: reading the image and writing one of the
-same size.
+:func:`floyd_steinberg`, jitted, on ``uint8`` RGB images. ``peer``: for the gem's rule and for Bayer, the same
+computation vectorised in NumPy (checked equal, pixel for pixel, before timing); for error diffusion, Pillow's
+``Image.quantize`` of each channel to the 32-grey palette ``0, 8, …, 248`` with ``Dither.FLOYDSTEINBERG`` (the
+closest library routine; its fixed-point rounding differs from ours, so the check is the palette and the
+image mean, which error diffusion keeps, within one level). ``floor``: reading the image and writing one of
+the same size.
 
 Error diffusion is sequential in raster order; ours is two nested ``lax.scan`` loops (one step per pixel,
 all channels at once), so Pillow's C loop is expected to win it. The per-pixel filters are gathers and integer
@@ -42,10 +43,25 @@ def _numpy_bayer(img: np.ndarray) -> np.ndarray:
     return ((v & 0xF8) + 8 * (b + 8 * (v & 7) >= 64)).astype(np.uint8)
 
 
-def _check_palette(ours, peer):
+def _numpy_rgbvary(img: np.ndarray, n: int, tables) -> np.ndarray:
+    """rgbvary.c's rule (noise level n > 0) for a whole image in NumPy, on the same integer tables."""
+    ir, ux, uy = (np.asarray(t) for t in tables)
+    m = len(ir) - 1
+    h, w, _ = img.shape
+    y, x, c = np.arange(h)[:, None, None], np.arange(w)[None, :, None], np.arange(3)
+    jx = ux[(x + 4 * y + ir[(x + c) & m]) & m]
+    jy = uy[(y + 4 * x + ir[(y + c) & m]) & m]
+    v = img.astype(np.int32)
+    v1 = v + 8 * ((v & 7) <= (9 * jx) // (m + 1))
+    t = v1 + 8 * ((2 * n * jy + (m + 1) // 2) // (m + 1) - n)
+    return np.where(v < 248, np.where((t >= 0) & (t <= 255), t, v1) & 0xF8, v).astype(np.uint8)
+
+
+def _check_fs(ours, peer):
     a, b = np.asarray(ours), np.asarray(peer)
     assert a.shape == b.shape and a.dtype == b.dtype == np.uint8, (a.shape, b.shape)
-    assert np.all((a % 8 == 0) | (a > 248)) and np.all(b % 8 == 0)  # the gem's rule passes 249..255 through
+    assert np.all(a % 8 == 0) and np.all(b % 8 == 0)
+    assert abs(a.astype(float).mean() - b.astype(float).mean()) < 1.0, (a.mean(), b.mean())
 
 
 def _check_equal(ours, peer):
@@ -61,12 +77,12 @@ def run(size: str = "full"):
     floor = copy_floor((img,), img.shape, np.uint8)
     label = f"{n}x{n}x3"
     return [
-        compare("rgbvary (gem rule, noise 2) vs FS", label, lambda: gem(img), "Pillow quantize FS, per channel",
-                lambda: _pillow_fs(img), floor, check=_check_palette),
+        compare("rgbvary (gem rule, noise 2)", label, lambda: gem(img), "NumPy, same rule and tables",
+                lambda: _numpy_rgbvary(img, 2, tables), floor, check=_check_equal),
         compare("Bayer 8x8 ordered dither", label, lambda: cr.bayer_dither(img), "NumPy ordered dither",
                 lambda: _numpy_bayer(img), floor, check=_check_equal),
         compare("Floyd-Steinberg (lax.scan)", label, lambda: cr.floyd_steinberg(img), "Pillow quantize FS, per channel",
-                lambda: _pillow_fs(img), floor, check=_check_palette),
+                lambda: _pillow_fs(np.minimum(img, 248)), floor, check=_check_fs),
     ]
 
 

@@ -56,6 +56,16 @@ claims:
       - tests/image/test_colorreduce.py::test_book_rule_leaves_values_from_248_unmasked_and_masks_the_rest
       - tests/image/test_colorreduce.py::test_book_rule_is_bit_exact_with_the_compiled_c_code
     section: Errata
+  - id: i-4-noise-zero-mean
+    page: 21
+    source: code
+    claim: The added noise, 8((int)(u·2n + 0.5) − n) with u from the jitter table, varies the component around its value (zero mean).
+    status: corrected
+    correction: On the table's 1024 levels u = j/1024 the rounding is exactly symmetric only for noise levels 1, 2, 4, 8; for 3, 5, 6, 7 the mean step is −1/64, −1/32, −1/32, −3/64 of a level. The module's unbiased rule mirrors the rounding about u = 1/2, which makes it exactly zero.
+    tests:
+      - tests/image/test_colorreduce.py::test_book_rule_noise_is_zero_mean_only_for_some_levels
+      - tests/image/test_colorreduce.py::test_unbiased_rule_expectation_is_the_input_for_every_level_and_noise
+    section: The maths
   - id: i-4-noise-range-check
     page: 21
     source: code
@@ -81,6 +91,7 @@ claims:
     tests:
       - tests/image/test_colorreduce.py::test_book_rule_is_bit_exact_with_the_compiled_c_code
       - tests/image/test_colorreduce.py::test_glibc_rand_model_gives_the_known_first_values
+      - tests/image/test_colorreduce.py::test_glibc_rand_takes_the_seed_as_an_unsigned_int
       - tests/image/test_colorreduce.py::test_book_rule_matches_the_reference_model_for_every_noise_level_and_an_offset
     section: The code
   - id: i-4-noise-level-2

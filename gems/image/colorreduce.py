@@ -5,7 +5,8 @@ A 24-bit image keeps 8 bits per channel; a 16-bit frame buffer shows 5, so every
 :func:`truncate15`) is the obvious way; on smooth shading it leaves visible steps ("colour stepping") and
 lowers every value by 3.5 levels on average. Bragg's filter (:func:`rgbvary`, ``rule="book"``) instead
 moves each channel up by 8 with a probability that depends on the remainder ``p = v mod 8``, adds a little
-zero-mean noise in steps of 8, and then masks. Its randomness comes from Cychosz's jitter tables
+noise in steps of 8 (zero-mean up to the rounding of the tables' 1024 levels: exactly for noise levels 1, 2, 4, 8,
+off by −1/64 to −3/64 of a level for 3, 5, 6, 7), and then masks. Its randomness comes from Cychosz's jitter tables
 (Graphics Gems I, p. 64): three small tables indexed by the pixel position, so that a pixel is always
 perturbed the same way and an animation does not "snow" (:func:`jitter_tables`, :func:`jitter`).
 
@@ -16,7 +17,8 @@ not ``v`` (:func:`expected_output` computes it exactly). ``rule="unbiased"`` bum
 image would be accepted too, so that ``E[out | v] = v`` exactly for ``0 ≤ v ≤ 248``.
 
 For comparison the module also has ordered dithering with an 8×8 Bayer matrix (:func:`bayer_dither`) and
-Floyd–Steinberg error diffusion in exact integer arithmetic (:func:`floyd_steinberg`), and a Gaussian local
+Floyd–Steinberg error diffusion in exact integer arithmetic, fine enough to agree with the textbook float64
+algorithm (:func:`floyd_steinberg`), and a Gaussian local
 mean (:func:`local_mean`, the same filter as ``scipy.ndimage.gaussian_filter``) to measure what the eye
 averages.
 
@@ -62,6 +64,7 @@ __all__ = [
     "bayer_dither",
     "BAYER8",
     "floyd_steinberg",
+    "FS_UNIT",
     "expected_output",
     "local_mean",
 ]
@@ -128,14 +131,26 @@ def glibc_rand(n: int, seed: int = 1) -> list[int]:
 
     glibc's default generator (``TYPE_3``) is an additive lagged Fibonacci generator
     ``r_i = r_{i−3} + r_{i−31} (mod 2³²)`` seeded by a Lehmer sequence ``r_i = 16807 r_{i−1} mod (2³¹ − 1)``;
-    the first 310 values are discarded and each output is ``r_i >> 1``.
+    the first 310 values are discarded and each output is ``r_i >> 1``. ``srand`` takes an ``unsigned int``
+    (``seed`` in ``0..2³²−1``; 0 acts as 1), stores it as an ``int32`` and runs the Lehmer step with Schrage's
+    method in signed 32-bit arithmetic, which this model follows (it matters for seeds from 2³¹ up). Other C
+    libraries (musl, MSVC, BSD) have other generators.
     """
-    if n < 0:
-        raise ValueError(f"n must be non-negative, got {n}")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise ValueError(f"n must be a non-negative integer, got {n!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**32:
+        raise ValueError(f"seed must be an unsigned 32-bit integer (0..2**32 - 1, as srand takes it), got {seed!r}")
+    seed = int(seed) or 1
+    word = seed - 2**32 if seed >= 2**31 else seed  # the int32 glibc stores
     r = [0] * 34
-    r[0] = seed if seed != 0 else 1
+    r[0] = word & 0xFFFFFFFF
     for i in range(1, 31):
-        r[i] = (16807 * r[i - 1]) % 2147483647
+        hi = abs(word) // 127773 * (1 if word >= 0 else -1)  # C division truncates toward zero
+        lo = word - 127773 * hi
+        word = 16807 * lo - 2836 * hi
+        if word < 0:
+            word += 2147483647
+        r[i] = word
     for i in range(31, 34):
         r[i] = r[i - 31]
     out = []
@@ -225,8 +240,26 @@ def _check_noise(noise_level) -> int:
     if isinstance(noise_level, (np.ndarray, jax.Array)) and noise_level.ndim == 0 and np.issubdtype(noise_level.dtype, np.integer):
         noise_level = int(noise_level)
     if isinstance(noise_level, bool) or not isinstance(noise_level, (int, np.integer)) or not 0 <= noise_level <= 8:
-        raise ValueError(f"noise_level must be an integer in 0..8 (a static Python int), got {noise_level!r}")
+        raise ValueError(f"noise_level must be an integer in 0..8, got {noise_level!r}")
     return int(noise_level)
+
+
+def _check_origin(origin):
+    """``origin`` as a pair of int32 scalars; concrete values must be integers that fit in an int32."""
+    if not (isinstance(origin, (tuple, list)) and len(origin) == 2):
+        raise ValueError(f"origin must be a pair (x, y) of integers, got {origin!r}")
+    out = []
+    for o in origin:
+        if isinstance(o, jax.core.Tracer):
+            if not jnp.issubdtype(o.dtype, jnp.integer) or o.ndim:
+                raise ValueError(f"origin must hold integer scalars, got a traced {o.dtype} of shape {o.shape}")
+            out.append(o.astype(jnp.int32))
+            continue
+        a = np.asarray(o)
+        if a.ndim or a.dtype == bool or not np.issubdtype(a.dtype, np.integer) or not -(2**31) <= int(a) < 2**31:
+            raise ValueError(f"origin must be a pair (x, y) of int32 integers, got {origin!r}")
+        out.append(jnp.asarray(int(a), jnp.int32))
+    return tuple(out)
 
 
 def _positions(shape, origin):
@@ -275,7 +308,8 @@ def rgbvary(img, noise_level: int, tables: JitterTables, *, rule: str = "book", 
         RGB image(s); pixel ``[..., r, col, :]`` is the gem's ``(x, y) = (origin[0] + col, origin[1] + r)``.
     noise_level : int
         0..8, the gem's "noise level": noise steps of 8 in ``−8n..8n``; 2 is the gem's advice. May be traced
-        (an int32 scalar) under ``jit``; it is checked only when concrete.
+        (an int32 scalar) under ``jit``; it is checked only when concrete: a traced value outside 0..8 raises
+        nothing and is used in the same formula (steps up to ``±8n``; a negative ``n`` flips the noise).
     tables : JitterTables
         From :func:`jitter_tables` (a key) or :func:`c_jitter_tables` (the C code's glibc tables).
     rule : {"book", "unbiased"}
@@ -287,7 +321,8 @@ def rgbvary(img, noise_level: int, tables: JitterTables, *, rule: str = "book", 
         symmetric, kept only if ``|δ|`` fits on both sides of the level in ``0..248``; every output is a
         multiple of 8 and ``E[out | v] = v`` for ``0 ≤ v ≤ 248`` (``= 248`` above).
     origin : (int, int)
-        ``(x, y)`` of the image's top-left pixel (may be traced).
+        ``(x, y)`` of the image's top-left pixel, int32 integers (may be traced integer scalars); anything else
+        raises ``ValueError``. Sums ``x + 4y`` wrap around in int32 as in C.
 
     Returns
     -------
@@ -298,16 +333,15 @@ def rgbvary(img, noise_level: int, tables: JitterTables, *, rule: str = "book", 
     GG III, I.4, pp. 20–22. The book rule's expected output is *not* ``v`` (see :func:`expected_output`):
     ``P(+8) = (9 − p)/9`` falls as ``p`` grows, a sawtooth of +8 … −5.2 levels around ``v``. The map is
     piecewise constant in ``v`` (no useful gradient). Under ``jit`` the tables' values cannot be checked:
-    out-of-range entries are clamped by JAX's gather.
+    out-of-range entries are clamped by JAX's gather. The noise is zero-mean only up to the tables' rounding
+    (exactly for ``n`` = 1, 2, 4, 8; ``−1/64`` to ``−3/64`` of a level for 3, 5, 6, 7).
     """
     img = _check_image(img)
     n = noise_level if isinstance(noise_level, jax.core.Tracer) else _check_noise(noise_level)
     if rule not in ("book", "unbiased"):
         raise ValueError(f"rule must be 'book' or 'unbiased', got {rule!r}")
     t = _check_tables(tables)
-    if len(origin) != 2:
-        raise ValueError(f"origin must be (x, y), got {origin!r}")
-    return _rgbvary(img, jnp.asarray(n, jnp.int32), t, (jnp.asarray(origin[0], jnp.int32), jnp.asarray(origin[1], jnp.int32)), rule)
+    return _rgbvary(img, jnp.asarray(n, jnp.int32), t, _check_origin(origin), rule)
 
 
 def truncate15(img) -> jax.Array:
@@ -355,14 +389,14 @@ def bayer_dither(img, *, origin=(0, 0)) -> jax.Array:
     Parameters
     ----------
     img : uint8 array (..., H, W, 3)
-    origin : (int, int), the ``(x, y)`` of the top-left pixel.
+    origin : (int, int), the ``(x, y)`` of the top-left pixel (int32 integers, as for :func:`rgbvary`).
 
     Returns
     -------
     uint8 array of the same shape, multiples of 8.
     """
     img = _check_image(img)
-    return _bayer_dither(img, (jnp.asarray(origin[0], jnp.int32), jnp.asarray(origin[1], jnp.int32)))
+    return _bayer_dither(img, _check_origin(origin))
 
 
 def _fs_shares(e):
@@ -371,18 +405,23 @@ def _fs_shares(e):
     return a7, a3, a5, e - a7 - a3 - a5
 
 
+FS_UNIT = 1 << 16
+"""Floyd–Steinberg's fixed point: errors are integers in units of ``1/FS_UNIT`` of a level."""
+
+
 @jax.jit
 def _floyd_steinberg(img):
-    # work in sixteenths of a level: t = 16 v + carried error; quantise by rounding t / 128 to 0..31
-    v16 = 16 * jnp.minimum(img.astype(jnp.int32), TOP)  # (..., H, W, 3)
+    # work in units of 2**-16 level: t = FS_UNIT v + carried error; quantise by rounding t / (8 FS_UNIT) to 0..31.
+    # |t| < 2**25, so int32 holds every step; the floored shares err by < 2**-16 level each
+    v16 = FS_UNIT * jnp.minimum(img.astype(jnp.int32), TOP)  # (..., H, W, 3)
     v16 = jnp.moveaxis(v16, (-3, -2), (0, 1))  # (H, W, ..., 3)
     zero = jnp.zeros(v16.shape[2:], jnp.int32)
 
     def row(below, vrow):  # below: (W, ..., 3) error carried down from the previous row
         def pixel(right, t0):
             t = t0 + right
-            level = jnp.clip((t + 64) >> 7, 0, 31)
-            e = t - 128 * level
+            level = jnp.clip((t + 4 * FS_UNIT) >> 19, 0, 31)
+            e = t - 8 * FS_UNIT * level
             a7, a3, a5, a1 = _fs_shares(e)
             return a7, (level, a3, a5, a1)
 
@@ -399,10 +438,13 @@ def floyd_steinberg(img) -> jax.Array:
     """Floyd–Steinberg error diffusion to the 32 levels ``0, 8, …, 248``, per channel, in exact integers.
 
     Raster order (left to right, top to bottom, no serpentine). Values above 248 are first capped at 248 (the
-    top level), which keeps the error from winding up in white areas. The carried error is kept in sixteenths
-    of a level and split into the shares 7/16 (right), 3/16 (below left), 5/16 (below), 1/16 (below right)
-    with floor division, the last share taking the remainder, so that no error is created or lost inside the
-    image; shares that fall off the image are dropped.
+    top level), which keeps the error from winding up in white areas. Each pixel goes to the nearest level
+    (ties up). The carried error is an integer in units of ``2⁻¹⁶`` of a level (:data:`FS_UNIT`), split into
+    the shares 7/16 (right), 3/16 (below left), 5/16 (below), 1/16 (below right) with floor division, the last
+    share taking the remainder (at most ``3·2⁻¹⁶`` level off), so that no error is created or lost inside the
+    image; shares that fall off the image are dropped. At this precision the output agrees with the textbook
+    float64 algorithm pixel for pixel on the test images (a coarser unit, 1/16 of a level, distorts the
+    weights of small errors and changed 15–19 % of the pixels).
 
     Parameters
     ----------
@@ -463,32 +505,46 @@ def expected_output(v: int, noise_level: int, rule: str = "book", size: int = TA
 
 
 @lru_cache(maxsize=None)
+def _bump_count(p: int, rule: str, size: int) -> int:
+    """How many of the ``size`` table levels ``j`` bump a remainder ``p``: ``⌊9j/N⌋ ≥ p`` (book), ``⌊8j/N⌋ < p``."""
+    if rule == "book":
+        return sum(1 for j in range(size) if p <= (9 * j) // size)
+    return sum(1 for j in range(size) if (8 * j) // size < p)
+
+
+@lru_cache(maxsize=None)
+def _noise_counts(n: int, symmetric: bool, size: int) -> tuple[tuple[int, int], ...]:
+    """``(k, count)`` of the noise steps ``k`` over the ``size`` table levels (see :func:`_noise_k`)."""
+    if n == 0:
+        return ((0, size),)
+    rnd = lambda j: (2 * n * j + size // 2) // size
+    k = (lambda j: rnd(j) if j < size // 2 else 2 * n - rnd(size - 1 - j)) if symmetric else rnd
+    return tuple(sorted(_level_counts(k(j) for j in range(size)).items()))
+
+
+@lru_cache(maxsize=None)
 def _expected(v: int, n: int, rule: str, size: int) -> Fraction:
     p = v % 8
+    up = _bump_count(p, rule, size)
     if rule == "book":
         if n == 0:
             return Fraction(v & 0xF8)
         if v >= TOP:
             return Fraction(v)
-        up = sum(1 for j in range(size) if p <= (9 * j) // size)
-        ks = _level_counts((2 * n * j + size // 2) // size for j in range(size))
-        total = Fraction(0)
+        total = 0
         for bump, pb in ((1, up), (0, size - up)):
             v1 = v + 8 * bump
-            for k, pk in ks.items():
+            for k, pk in _noise_counts(n, False, size):
                 t = v1 + 8 * (k - n)
-                total += Fraction(pb * pk) * ((t if 0 <= t <= 255 else v1) & 0xF8)
-        return total / (size * size)
-    up = sum(1 for j in range(size) if (8 * j) // size < p)
-    mirrored = lambda j: (2 * n * j + size // 2) // size if j < size // 2 else 2 * n - (2 * n * (size - 1 - j) + size // 2) // size
-    ks = _level_counts(mirrored(j) for j in range(size)) if n else {0: size}
-    total = Fraction(0)
+                total += pb * pk * ((t if 0 <= t <= 255 else v1) & 0xF8)
+        return Fraction(total, size * size)
+    total = 0
     for bump, pb in ((1, up), (0, size - up)):
         vq = min((v & 0xF8) + 8 * bump, TOP)
-        for k, pk in ks.items():
+        for k, pk in _noise_counts(n, True, size):
             d = 8 * (k - n)
-            total += Fraction(pb * pk) * (vq + d if abs(d) <= min(vq, TOP - vq) else vq)
-    return total / (size * size)
+            total += pb * pk * (vq + d if abs(d) <= min(vq, TOP - vq) else vq)
+    return Fraction(total, size * size)
 
 
 # --------------------------------------------------------------------------------------------
@@ -534,7 +590,7 @@ def local_mean(img, sigma: float, *, channel_axis: int | None = -1) -> jax.Array
     -------
     float array of the same shape. Linear in ``img``, hence differentiable.
     """
-    if not (isinstance(sigma, (int, float, np.floating, np.integer)) and math.isfinite(sigma) and sigma > 0):
+    if isinstance(sigma, bool) or not (isinstance(sigma, (int, float, np.floating, np.integer)) and math.isfinite(sigma) and sigma > 0):
         raise ValueError(f"sigma must be a positive number of pixels, got {sigma!r}")
     x = as_float(img, "img")
     if channel_axis is None:

@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
+import shutil
+import subprocess
 from fractions import Fraction
 
 import jax
@@ -80,13 +83,53 @@ def test_glibc_rand_model_gives_the_known_first_values():
     assert [int(t.urany[0]), int(t.urany[1023]), int(t.irand[0]), int(t.irand[1023])] == [299, 499, 951, 782]
 
 
-# sha256 of the 40x48x3 output of the book's rgbvary.c (compiled with gcc, glibc rand(), no srand) on the
-# image R = (48 y + x) & 255, G = (7 R + 3) & 255, B = 255 - R
+def test_glibc_rand_takes_the_seed_as_an_unsigned_int():
+    # srand(unsigned) stores the seed as an int32 and runs Schrage's method in signed arithmetic; printed by a
+    # C program (srand(s); rand() ...) on glibc 2.36. srand(0) is srand(1).
+    assert cr.glibc_rand(3, 2147483653) == [902410239, 292943431, 1491539546]
+    assert cr.glibc_rand(1, 4294967295) == [254925627]
+    assert cr.glibc_rand(4, 0) == cr.glibc_rand(4, 1)
+    for bad in (-1, 2**32, 1.5, True):
+        with pytest.raises(ValueError, match="seed"):
+            cr.glibc_rand(3, bad)
+
+
+# sha256 of the 40x48x3 uint8 output (row-major, R G B per pixel) of the book's rgbvary.c on the image
+# R = (48 y + x) & 255, G = (7 R + 3) & 255, B = 255 - R, at every noise level, with jitter_init()'s tables from
+# glibc's rand() without srand (seed 1). How they were made, so that a reader can make them again:
+#   1. rgbvary.c from https://github.com/erich666/GraphicsGems, gemsiii/rgbvary.c (commit 3f85c80f5bae), unchanged;
+#   2. the driver below (ours): `gcc -O0 -o drv drv.c rgbvary.c && ./drv > out.hex` on a glibc system (made with
+#      gcc 12 and glibc 2.36); line n of out.hex is the output at noise level n, as hex;
+#   3. sha256 of bytes.fromhex(line). test_digests_are_remade_from_the_c_source does all of this when the
+#      environment variable GG3_RGBVARY_C names a copy of rgbvary.c and a C compiler is on the PATH.
+C_DRIVER = r"""
+#include <stdio.h>
+void rgbvary(unsigned char rgb[3], int noise_level, int x, int y);
+void jitter_init();
+int main(void) {
+    jitter_init();
+    for (int n = 0; n <= 8; n++) {
+        for (int y = 0; y < 40; y++)
+            for (int x = 0; x < 48; x++) {
+                int r = (48 * y + x) & 255;
+                unsigned char rgb[3] = {r, (7 * r + 3) & 255, 255 - r};
+                rgbvary(rgb, n, x, y);
+                printf("%02x%02x%02x", rgb[0], rgb[1], rgb[2]);
+            }
+        printf("\n");
+    }
+    return 0;
+}
+"""
 C_GOLDEN = {
     0: "fea5d52d27e1715706d13f13ec0cc8951b0719f9e9a9f80ed204f4f2054e00ae",
     1: "c33c994dcb3dfcee233f16be9146b56f57148f73fa6610bbbb8c2f603214d519",
     2: "a44a20c5682a99ac5dbcaf390059c585217f91deefa8a05fe715b1637cd6e821",
     3: "e4386468ce1fab1abffff0d9f41fade20a555b985f3642d81afdf1f571f2bce4",
+    4: "f8af0037772f87666210c933629746d3ff06451765feeaaa33e98d2cb7cc0095",
+    5: "512e9f252d23d94eb8d19edfbbc9134b8c89b65d2ab86c3a67cb6733ca8f0477",
+    6: "32a9fb02906a937bd11c765d99b3ede2ce36aa9f7530359805b0efe0bf151647",
+    7: "93d7cd97a8a56d5a957ac88215d209cbbe41449d3617fcc0ca4ebe447f277b97",
     8: "8c341076e5b1519ed86b4e7b8c9aba3916566b69b0a7e159531f37cf32f7f61d",
 }
 
@@ -101,6 +144,17 @@ def _golden_image():
 def test_book_rule_is_bit_exact_with_the_compiled_c_code(noise):
     out = np.asarray(cr.rgbvary(_golden_image(), noise, C_TABLES))
     assert hashlib.sha256(out.tobytes()).hexdigest() == C_GOLDEN[noise]
+
+
+@pytest.mark.skipif(not os.environ.get("GG3_RGBVARY_C") or not shutil.which("cc"), reason="opt-in: set GG3_RGBVARY_C to a copy of rgbvary.c")
+def test_digests_are_remade_from_the_c_source(tmp_path):
+    (tmp_path / "drv.c").write_text(C_DRIVER)
+    subprocess.run(["cc", "-O0", "-w", "-o", str(tmp_path / "drv"), str(tmp_path / "drv.c"), os.environ["GG3_RGBVARY_C"]], check=True)
+    lines = subprocess.run([str(tmp_path / "drv")], check=True, capture_output=True, text=True).stdout.split()
+    for n, line in enumerate(lines):
+        c_out = np.frombuffer(bytes.fromhex(line), np.uint8).reshape(40, 48, 3)
+        assert hashlib.sha256(c_out.tobytes()).hexdigest() == C_GOLDEN[n], n
+        np.testing.assert_array_equal(np.asarray(cr.rgbvary(_golden_image(), n, C_TABLES)), c_out, err_msg=f"noise {n}")
 
 
 def test_book_rule_matches_the_reference_model_for_every_noise_level_and_an_offset():
@@ -166,6 +220,15 @@ def test_book_rule_expectation_is_the_sawtooth_in_exact_rationals():
     assert want[0] - (want[7] - 8) > 14  # the jump at each band edge
     assert cr.expected_output(0, 2) == 10 and cr.expected_output(0, 0) == 0  # black turns grey unless noise is 0
     assert cr.expected_output(250, 2) == 250  # the pass-through
+
+
+def test_book_rule_noise_is_zero_mean_only_for_some_levels():
+    # the rounded noise k = (int)(j/1024 * 2n + 0.5) over the 1024 table levels: E[k] = n exactly for n = 1, 2, 4, 8
+    mean_noise = {n: 8 * (Fraction(sum(int(j / 1024 * (2.0 * n) + 0.5) for j in range(1024)), 1024) - n) for n in range(1, 9)}
+    assert mean_noise == {1: 0, 2: 0, 3: Fraction(-1, 64), 4: 0, 5: Fraction(-1, 32), 6: Fraction(-1, 32), 7: Fraction(-3, 64), 8: 0}
+    sawtooth = [cr.expected_output(96 + p, 2) - (96 + p) for p in range(8)]
+    for n in range(1, 9):
+        assert [cr.expected_output(96 + p, n) - (96 + p) for p in range(8)] == [b + mean_noise[n] for b in sawtooth], n
 
 
 def test_unbiased_rule_expectation_is_the_input_for_every_level_and_noise():
@@ -258,21 +321,44 @@ def test_bayer_matrix_and_tile_means_are_exact():
 
 
 def floyd_steinberg_reference(img):
-    """Floyd-Steinberg in plain Python integers: the module's documented arithmetic, loop by loop."""
+    """Floyd-Steinberg in plain Python integers: the module's documented arithmetic (units of 2**-16 level), loop by loop."""
+    unit = 1 << 16
     h, w, c = img.shape
     acc = np.zeros((h, w, c), dtype=np.int64)
     out = np.zeros((h, w, c), dtype=np.uint8)
     for y in range(h):
         for x in range(w):
             for k in range(c):
-                t = 16 * min(int(img[y, x, k]), 248) + int(acc[y, x, k])
-                level = min(max((t + 64) // 128, 0), 31)
+                t = unit * min(int(img[y, x, k]), 248) + int(acc[y, x, k])
+                level = min(max((t + 4 * unit) // (8 * unit), 0), 31)
                 out[y, x, k] = 8 * level
-                e = t - 128 * level
+                e = t - 8 * unit * level
                 a7, a3, a5 = (7 * e) // 16, (3 * e) // 16, (5 * e) // 16
                 for dy, dx, share in ((0, 1, a7), (1, -1, a3), (1, 0, a5), (1, 1, e - a7 - a3 - a5)):
                     if 0 <= y + dy < h and 0 <= x + dx < w:
                         acc[y + dy, x + dx, k] += share
+    return out
+
+
+def floyd_steinberg_textbook(img):
+    """The textbook algorithm in float64 (Floyd & Steinberg 1976): raster order, nearest of 0, 8, ..., 248 (ties up),
+    the error pushed 7/16 right, 3/16 below left, 5/16 below, 1/16 below right. Independent of the module."""
+    a = np.minimum(img.astype(np.float64), 248.0)
+    h, w, _ = a.shape
+    out = np.zeros(a.shape, np.uint8)
+    for y in range(h):
+        for x in range(w):
+            new = np.clip(np.floor(a[y, x] / 8 + 0.5), 0, 31) * 8
+            e = a[y, x] - new
+            out[y, x] = new
+            if x + 1 < w:
+                a[y, x + 1] += e * 7 / 16
+            if y + 1 < h:
+                if x > 0:
+                    a[y + 1, x - 1] += e * 3 / 16
+                a[y + 1, x] += e * 5 / 16
+                if x + 1 < w:
+                    a[y + 1, x + 1] += e / 16
     return out
 
 
@@ -285,6 +371,15 @@ def test_floyd_steinberg_matches_the_reference_loop_and_keeps_the_mean():
     assert abs(out.mean() - ramp.mean()) < 0.1  # error diffusion loses only what falls off the edges
     both = np.asarray(cr.floyd_steinberg(np.stack([img, img[::-1]])))
     np.testing.assert_array_equal(both[1], np.asarray(cr.floyd_steinberg(img[::-1])))
+
+
+def test_floyd_steinberg_is_the_textbook_algorithm():
+    # the fixed point must be fine enough that the weights are really 7/16, 3/16, 5/16, 1/16: an error kept in
+    # 1/16 of a level with floored shares disagreed with the float64 algorithm on 15-19 % of the pixels
+    smooth = np.stack([*np.meshgrid(np.linspace(20, 230, 40), np.linspace(0, 90, 32)), np.full((32, 40), 127.0)], -1)
+    for img in (_test_image(24, 32, seed=7), smooth.round().astype(np.uint8)):
+        got, want = np.asarray(cr.floyd_steinberg(img)), floyd_steinberg_textbook(img)
+        assert np.mean(got != want) <= 0.005, np.mean(got != want)
 
 
 def test_local_means_on_a_ramp_rank_the_methods():
@@ -373,3 +468,12 @@ def test_bad_inputs_raise_clear_errors():
         cr.local_mean(np.zeros((4, 4, 3)), 2.0)
     with pytest.raises(ValueError, match="channel_axis"):
         cr.local_mean(np.zeros((16, 16, 3)), 1.0, channel_axis=0)
+    with pytest.raises(ValueError, match="sigma"):
+        cr.local_mean(img, True)
+    for bad in (5, (1, 2, 3), (1.7, 2), (2**40, 0), (float("nan"), 0), (True, 0)):
+        with pytest.raises(ValueError, match="origin"):
+            cr.rgbvary(img, 2, TABLES, origin=bad)
+        with pytest.raises(ValueError, match="origin"):
+            cr.bayer_dither(img, origin=bad)
+    with pytest.raises(ValueError, match="origin"):
+        jax.jit(lambda o: cr.rgbvary(img, 2, TABLES, origin=(o, 0)))(1.5)  # a traced origin must be an integer
