@@ -6,8 +6,9 @@ Gaussian (separable, as banded matrix products), renormalised at the border, the
 channel and layer with the same taps (``mode="constant"``), divided by the same filter of an all-ones image, then
 the same *over* in NumPy (float64, as SciPy computes). ``floor``: reading the layers and writing the frame(s).
 
-OpenCV (``cv2.sepFilter2D`` with ``BORDER_CONSTANT``) would be the natural second peer; it is not installed in the
-book's environment. Where the time goes in ours: the banded products cost ``H W (H + W)`` multiply-adds per channel
+Second peer: OpenCV, ``cv2.sepFilter2D`` with ``BORDER_CONSTANT`` (zero padding), all four channels of a layer in
+one call, in float32 like ours, divided by the same filter of an all-ones image, then *over* in NumPy float32.
+Every peer's result is checked against ours before anything is timed. Where the time goes in ours: the banded products cost ``H W (H + W)`` multiply-adds per channel
 instead of ``H W (2 r + 1)``, wasteful for a small radius but run at matrix-multiply speed (XLA's CPU
 convolution with one kernel per channel was 50-100x slower when measured); on a GPU the same code is a few
 batched matmuls.
@@ -19,6 +20,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 from scipy import ndimage
+
+try:
+    import cv2
+except ImportError:  # the benchmark still runs (without its OpenCV rows) where opencv-python is missing
+    cv2 = None
 
 from benchmarks._harness import compare, copy_floor
 from gems.image import dof
@@ -47,6 +53,17 @@ def _peer(layers, kernels):
     return out
 
 
+def _peer_cv2(layers, kernels):
+    s = layers.shape[1]
+    out = None
+    for lay, k in zip(layers, kernels):  # back to front
+        k32 = np.asarray(k, np.float32)
+        w = cv2.sepFilter2D(np.ones((s, s), np.float32), -1, k32, k32, borderType=cv2.BORDER_CONSTANT)
+        b = cv2.sepFilter2D(np.ascontiguousarray(lay, np.float32), -1, k32, k32, borderType=cv2.BORDER_CONSTANT) / w[..., None]
+        out = b if out is None else b + (1 - b[..., 3:]) * out
+    return out
+
+
 def run(size: str = "full"):
     s, n_layers, radius = SIZES[size]
     layers, depths = _scene(s, n_layers)
@@ -57,21 +74,31 @@ def run(size: str = "full"):
     n_frames = 8
     schedules = jnp.stack([jnp.linspace(variances[0], 0, n_frames)] + [jnp.full(n_frames, v) for v in variances[1:-1]]
                           + [jnp.linspace(0, variances[0], n_frames)], 1)
-    pull = jax.jit(jax.vmap(lambda t: dof.render_layers(lay_j, z_j, t, radius)))
+    pull = jax.jit(jax.vmap(lambda lay, z, t: dof.render_layers(lay, z, t, radius), (None, None, 0)))  # layers as arguments, not constants
     sched_np = np.asarray(schedules)
     ks_np = [np.asarray(jax.vmap(lambda t: dof.gaussian_kernel(t, radius))(jnp.asarray(row)), np.float64) for row in sched_np]
 
     def check(a, b):
         np.testing.assert_allclose(np.asarray(a, np.float64), b, atol=2e-5)
 
-    return [
+    rows = [
         compare(f"layered depth of field, {n_layers} layers", f"{s}px r{radius}", lambda: one(lay_j, z_j, t_j),
                 "scipy.ndimage.correlate1d + over", lambda: _peer(layers, kernels),
                 copy_floor((lay_j,), (s, s, 4), np.float32), check=check),
-        compare(f"focus pull, {n_frames} frames", f"{s}px r{radius}", lambda: pull(schedules),
+        compare(f"focus pull, {n_frames} frames", f"{s}px r{radius}", lambda: pull(lay_j, z_j, schedules),
                 "scipy.ndimage, frame by frame", lambda: np.stack([_peer(layers, k) for k in ks_np]),
                 copy_floor((lay_j,), (n_frames, s, s, 4), np.float32), check=check),
     ]
+    if cv2 is not None:
+        rows += [
+            compare(f"layered depth of field, {n_layers} layers", f"{s}px r{radius}", lambda: one(lay_j, z_j, t_j),
+                    "cv2.sepFilter2D + over", lambda: _peer_cv2(layers, kernels),
+                    copy_floor((lay_j,), (s, s, 4), np.float32), check=check),
+            compare(f"focus pull, {n_frames} frames", f"{s}px r{radius}", lambda: pull(lay_j, z_j, schedules),
+                    "cv2.sepFilter2D, frame by frame", lambda: np.stack([_peer_cv2(layers, k) for k in ks_np]),
+                    copy_floor((lay_j,), (n_frames, s, s, 4), np.float32), check=check),
+        ]
+    return rows
 
 
 if __name__ == "__main__":

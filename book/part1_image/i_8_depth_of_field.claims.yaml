@@ -36,12 +36,13 @@ claims:
     claim: The opacity mask lets the foreground be matted onto the background without aliasing artefacts.
     status: confirmed
     tests:
+      - tests/image/test_dof.py::test_alpha_matte_is_antialiased_a_binary_matte_is_not
       - tests/image/test_dof.py::test_premultiplied_blur_keeps_edges_straight_blur_darkens
     section: The gem's claims, checked
-  - id: i-8-no-halo
-    page: 36
+  - id: i-8-sharp-over-blurred
+    page: 37
     source: gem
-    claim: An in-focus foreground is matted over a separately blurred background; the blur of the background does not pick up the foreground's colour (no halo at the silhouette), unlike blurring one finished picture by depth.
+    claim: The impression of focus comes from unfiltered (in-focus) foreground objects matted on top of a blurred background.
     status: confirmed
     tests:
       - tests/image/test_dof.py::test_layered_blur_has_no_halo_but_the_single_image_gather_does
@@ -65,28 +66,17 @@ claims:
   - id: i-8-schedule-is-focal-plane
     page: 37
     source: gem
-    claim: The reversed schedule amounts to translating the focal plane along the optical axis from the foreground to the background.
-    status: corrected
-    correction: For a thin lens the two layers' blur diameters are reverses of each other (to within the factor $z_f/(z_f - f)$, a few per cent) only when the focal plane moves uniformly in inverse distance (dioptres); moved uniformly in distance, the background stays blurred for most of the pull.
-    tests:
-      - tests/image/test_dof.py::test_thin_lens_schedule_is_reversed_in_dioptres_not_in_distance
-    section: Errata
-  - id: i-8-thin-lens-coc
-    page: 36
-    source: gem
-    claim: (Background, Potmesil and Chakravarty) A thin lens of focal length f and f-number N focused at z_f blurs a point at depth z into a disc of diameter c = (f/N) f |z - z_f| / (z (z_f - f)).
+    claim: Pulling focus amounts to translating the focal plane from the foreground to the background over the frames; without a lens model the reversed blur schedule stands in for it.
     status: confirmed
     tests:
-      - tests/image/test_dof.py::test_coc_matches_paraxial_ray_tracing
-      - tests/image/test_dof.py::test_disc_second_moment_is_c_squared_over_16
-      - tests/image/test_dof.py::test_gradients_in_focus_are_finite
-    section: The circle of confusion of a thin lens
+      - tests/image/test_dof.py::test_thin_lens_schedule_is_reversed_in_dioptres_not_in_distance
+    section: The gem's claims, checked
   - id: i-8-related-work-citation
     page: 36
     source: gem
     claim: Previous depth-of-field simulation used a pinhole camera model (Potmesil and Chakravarty, 1982).
     status: not-checkable
-    why: A bibliographic remark. Their method renders with a pinhole camera and then blurs with a lens-and-aperture model (SIGGRAPH '81; the journal version is 1982); the chapter's one-image gather blur is that kind of post-process, and its tested limitations are those the gem attributes to it.
+    why: A bibliographic remark, and a fair one. Potmesil and Chakravarty render with a pinhole camera and then blur the picture with a lens-and-aperture model (SIGGRAPH '81; the journal version, which the gem cites, is 1982); the chapter's one-image gather blur is that kind of post-process.
   - id: i-8-text-slips
     page: 38
     source: gem

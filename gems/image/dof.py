@@ -100,7 +100,8 @@ def blur_variance(depth, focus_distance, focal_length, f_number, pixel_pitch):
     pitch = _validate.as_float(pixel_pitch, "pixel_pitch")
     _validate.check_values(lambda a: a > 0, pitch, f"pixel_pitch must be > 0, got {pixel_pitch!r}")
     z, zf, f, n = (_validate.as_float(a) for a in (depth, focus_distance, focal_length, f_number))
-    coc_diameter(z, zf, f, n)  # validation only (concrete inputs)
+    if _validate.is_concrete(z, zf, f, n):
+        coc_diameter(z, zf, f, n)  # validation only (concrete inputs; traced ones skip the extra work)
     a = f / n
     c = a * f * (z - zf) / (z * (zf - f) * pitch)  # signed: the square is smooth
     return c * c / 16.0
@@ -260,8 +261,8 @@ def blur(image, kernel, renormalize: bool = True):
     """
     x = _validate.as_float(image, "image")
     k = _validate.as_float(kernel, "kernel")
-    if x.ndim < 3:
-        raise ValueError(f"image must have shape (..., H, W, C), got {tuple(x.shape)}")
+    if x.ndim < 3 or 0 in x.shape[-3:]:
+        raise ValueError(f"image must have shape (..., H, W, C) with H, W, C >= 1, got {tuple(x.shape)}")
     if k.ndim not in (1, 2) or any(s % 2 == 0 for s in k.shape) or (k.ndim == 2 and k.shape[0] != k.shape[1]):
         raise ValueError(f"kernel must have shape (K,) or (K, K) with K odd, got {tuple(k.shape)}")
     dtype = jnp.result_type(x.dtype, k.dtype)
@@ -308,8 +309,8 @@ def over(front, back):
 def composite(layers):
     """Composite ``layers`` (L, ..., C), ordered back to front (index 0 farthest), with *over*."""
     x = _validate.as_float(layers, "layers")
-    if x.ndim < 2:
-        raise ValueError(f"layers must have shape (L, ..., C), got {tuple(x.shape)}")
+    if x.ndim < 2 or x.shape[0] == 0:
+        raise ValueError(f"layers must have shape (L, ..., C) with L >= 1, got {tuple(x.shape)}")
     return functools.reduce(lambda acc, front: over(front, acc), list(x[1:]), x[0])
 
 
@@ -319,12 +320,20 @@ def composite(layers):
 
 def _check_layers(layers, depths):
     x = _validate.as_float(layers, "layers")
-    if x.ndim != 4 or x.shape[-1] != 4:
-        raise ValueError(f"layers must have shape (L, H, W, 4) (premultiplied RGBA), got {tuple(x.shape)}")
+    if x.ndim != 4 or x.shape[-1] != 4 or 0 in x.shape[:3]:
+        raise ValueError(f"layers must have shape (L, H, W, 4) (premultiplied RGBA, L, H, W >= 1), got {tuple(x.shape)}")
     z = _validate.as_float(depths, "depths")
     if z.shape != x.shape[:1]:
         raise ValueError(f"depths must have shape ({x.shape[0]},), got {tuple(z.shape)}")
     return x, z
+
+
+def _check_variances(variances, n):
+    t = _validate.as_float(variances, "variances")
+    if t.shape != (n,):
+        raise ValueError(f"variances must have shape ({n},), got {tuple(t.shape)}")
+    _validate.check_values(lambda a: a >= 0, t, f"variances must be >= 0 (pixels squared), got {np.asarray(t) if _validate.is_concrete(t) else t}")
+    return t
 
 
 def render_layers(layers, depths, variances, radius: int, renormalize: bool = True):
@@ -346,11 +355,14 @@ def render_layers(layers, depths, variances, radius: int, renormalize: bool = Tr
     Returns
     -------
     jax.Array, shape (H, W, 4): the premultiplied frame.
+
+    Notes
+    -----
+    Outside ``jit`` a negative variance raises ``ValueError``; under ``jit`` it gives the kernel's analytic
+    continuation (a sharpening kernel with negative taps, values may leave ``[0, 1]``), and NaN gives NaN.
     """
     x, z = _check_layers(layers, depths)
-    t = _validate.as_float(variances, "variances")
-    if t.shape != z.shape:
-        raise ValueError(f"variances must have shape {tuple(z.shape)}, got {tuple(t.shape)}")
+    t = _check_variances(variances, z.shape[0])
     kernels = jax.vmap(lambda v: gaussian_kernel(v, radius))(t)
     blurred = jax.vmap(lambda im, k: blur(im, k, renormalize))(x, kernels)  # t = 0: the layer, bit for bit
     return composite(blurred[jnp.argsort(-z)])
@@ -373,13 +385,19 @@ def gather_blur(image, labels, variances, radius: int):
 
     The alternative to the layered method: ``out[p] = (k_{labels[p]} * image)[p]``, each pixel gathering with its
     own layer's kernel from the *composited* (pinhole) image, which has no colour for what the foreground hides.
-    ``image`` (H, W, C), ``labels`` (H, W) integers in ``[0, L)``, ``variances`` (L,). Renormalised at the border.
+    ``image`` (H, W, C), ``labels`` (H, W) of an integer dtype with values in ``[0, L)``, ``variances`` (L,), >= 0.
+    Renormalised at the border. Outside ``jit`` labels out of range and negative variances raise ``ValueError``;
+    under ``jit`` a label out of range gives NaN at that pixel (JAX's fill value for an out-of-bounds gather).
     """
     im = _validate.as_float(image, "image")
-    t = _validate.as_float(variances, "variances")
     lab = jnp.asarray(labels)
-    if im.ndim != 3 or lab.shape != im.shape[:2] or t.ndim != 1:
-        raise ValueError(f"need image (H, W, C), labels (H, W), variances (L,); got {im.shape}, {lab.shape}, {t.shape}")
+    tt = jnp.asarray(variances)
+    if im.ndim != 3 or 0 in im.shape or lab.shape != im.shape[:2] or tt.ndim != 1 or tt.shape[0] == 0:
+        raise ValueError(f"need image (H, W, C), labels (H, W), variances (L,); got {im.shape}, {lab.shape}, {tt.shape}")
+    t = _check_variances(variances, tt.shape[0])
+    if not jnp.issubdtype(lab.dtype, jnp.integer):
+        raise ValueError(f"labels must have an integer dtype, got {lab.dtype}")
+    _validate.check_values(lambda a: (a >= 0) & (a < t.shape[0]), lab, f"labels must lie in [0, {t.shape[0]}), got values outside")
     kernels = jax.vmap(lambda v: gaussian_kernel(v, radius))(t)
     versions = jax.vmap(lambda k: blur(im, k))(kernels)  # (L, H, W, C)
     return jnp.take_along_axis(versions, lab[None, :, :, None].astype(jnp.int32), axis=0)[0]

@@ -78,8 +78,9 @@ def test_gradients_in_focus_are_finite(x64):
     assert np.isfinite(float(gc(2.0)))
     gv = jax.grad(lambda zf: dof.blur_variance(2.0, zf, F, N_STOP, PITCH))
     assert float(gv(2.0)) == 0.0  # the minimum of a smooth function
-    check_grads(lambda zf: dof.blur_variance(2.0, zf, F, N_STOP, PITCH), (2.0,), order=2, modes=["fwd", "rev"])
-    check_grads(lambda zf, n: dof.blur_variance(1.0, zf, F, n, PITCH), (3.0, 2.0), order=2, modes=["fwd", "rev"])
+    # one call checks a depth in focus (2 m, the kink of |z - z_f| squared away) and one out of focus (1 m)
+    both = lambda zf, n: dof.blur_variance(jnp.array([2.0, 1.0]), zf, F, n, PITCH)
+    check_grads(both, (2.0, 2.0), order=2, modes=["fwd", "rev"])
 
 
 # ------------------------------------------------------------------------------------------------
@@ -109,10 +110,11 @@ def test_sampled_gaussian_is_scipys_and_its_gradient_vanishes_at_zero(x64):
     for sigma in (0.7, 2.0):
         radius = int(4.0 * sigma + 0.5)
         ref = ndimage.gaussian_filter(x, (sigma, sigma, 0), mode="constant", truncate=4.0)
-        ours = np.asarray(dof.blur(x, dof.sampled_gaussian_kernel(sigma, radius), renormalize=False))
+        k = np.pad(np.asarray(dof.sampled_gaussian_kernel(sigma, radius)), 8 - radius)  # zero taps: one shape
+        ours = np.asarray(blur_j(x, k, False))
         np.testing.assert_allclose(ours, ref, atol=1e-13)
         ones = ndimage.gaussian_filter(np.ones((S, S)), sigma, mode="constant", truncate=4.0)
-        np.testing.assert_allclose(np.asarray(dof.blur(x, dof.sampled_gaussian_kernel(sigma, radius))), ref / ones[..., None], atol=1e-13)
+        np.testing.assert_allclose(np.asarray(blur_j(x, k, True)), ref / ones[..., None], atol=1e-13)
     g = np.asarray(jax.jacfwd(lambda s: dof.sampled_gaussian_kernel(s, 3))(0.0))
     assert np.all(g == 0)  # finite, and zero: a sub-pixel blur gives the fit no gradient
     assert np.array_equal(np.asarray(dof.sampled_gaussian_kernel(0.0, 3)), (np.arange(-3, 4) == 0).astype(float))
@@ -124,9 +126,10 @@ def test_2d_kernels_match_scipy_convolve_and_brute_force(x64):
     ones = np.ones((S, S))
     for k in (np.asarray(dof.exponential_kernel(1.5, 4)), np.asarray(dof.disc_kernel(5.0, 3)), rng.random((5, 5))):
         ref = np.stack([ndimage.convolve(x[..., c], k, mode="constant") for c in range(2)], -1)
-        np.testing.assert_allclose(np.asarray(blur_j(x, k, False)), ref, atol=1e-12)
+        kp = np.pad(k, 4 - k.shape[0] // 2)  # zero taps around: the same sums, and one compiled shape (9, 9)
+        np.testing.assert_allclose(np.asarray(blur_j(x, kp, False)), ref, atol=1e-12)
         w = ndimage.convolve(ones, k, mode="constant")
-        np.testing.assert_allclose(np.asarray(blur_j(x, k, True)), ref / w[..., None], atol=1e-12)
+        np.testing.assert_allclose(np.asarray(blur_j(x, kp, True)), ref / w[..., None], atol=1e-12)
     # a dense brute-force convolution (no library) with an asymmetric kernel, on a small image
     k = rng.random((3, 3))
     xs = x[:7, :9, :1]
@@ -173,6 +176,24 @@ def test_premultiplied_blur_keeps_edges_straight_blur_darkens():
     rgb_b, a_b = dof.blur(straight[..., :3], k), dof.blur(straight[..., 3:], k)
     bad = dof.over(jnp.concatenate([rgb_b * a_b, a_b], -1), white)  # blurred straight colour, then premultiplied
     assert float(bad[..., 0].min()) < 0.85  # negative control: a dark ring
+
+
+def test_alpha_matte_is_antialiased_a_binary_matte_is_not():
+    # The gem's point about the opacity mask (p. 37): a matte with fractional coverage composites to the
+    # area-sampled (box-filtered) picture exactly; a binary (in/out) matte leaves staircase errors at the edge.
+    sub = 8  # brute force: 8 x 8 samples per pixel of a red disc over a per-pixel grey background
+    ys = (np.arange(S * sub) + 0.5) / sub
+    inside = np.hypot(ys[:, None] - 15.3, ys[None, :] - 13.7) <= 9.2  # (S sub, S sub)
+    coverage = inside.reshape(S, sub, S, sub).mean((1, 3))
+    grey = np.random.default_rng(5).random((S, S))
+    red = np.array([1.0, 0.0, 0.0])
+    back = np.concatenate([grey[..., None] * np.ones(3), np.ones((S, S, 1))], -1)
+    fine = np.where(inside[..., None], red, np.repeat(np.repeat(grey, sub, 0), sub, 1)[..., None] * np.ones(3))
+    exact = fine.reshape(S, sub, S, sub, 3).mean((1, 3))  # the anti-aliased picture
+    for mask, ok in ((coverage, True), ((coverage >= 0.5).astype(float), False)):
+        front = np.concatenate([red * mask[..., None], mask[..., None]], -1)
+        err = np.abs(np.asarray(dof.over(front, back), np.float64)[..., :3] - exact).max()
+        assert (err < 1e-6) if ok else (err > 0.2), (ok, err)
 
 
 def test_over_is_associative_with_identity_and_limits():
@@ -272,7 +293,7 @@ def test_jit_vmap_and_dtypes(dtype):
     zfs = jnp.asarray([1.0, 2.0, 4.0], dtype)
     many = jax.vmap(lambda z: frame(z, lay))(zfs)
     assert many.dtype == dtype and many.shape == (3, S, S, 4)
-    one = dof.depth_of_field(lay, jnp.asarray(DEPTHS, dtype), 2.0, F, N_STOP, PITCH, R)
+    one = frame(2.0, lay)  # the same jitted frame without vmap
     np.testing.assert_allclose(np.asarray(many[1]), np.asarray(one), atol=1e-5 if dtype == jnp.float32 else 1e-12)
     assert np.asarray(many[..., 3]).max() <= 1 + 1e-6
 
@@ -328,3 +349,27 @@ def test_bad_inputs():
         dof.focus_schedule(1, 2.0)
     with pytest.raises(ValueError, match="sigma_max"):
         dof.focus_schedule(5, -2.0)
+
+
+def test_bad_layer_inputs_raise_instead_of_silent_garbage():
+    # (review) a negative variance used to sharpen silently, out-of-range labels gave NaN or were clamped,
+    # empty images and empty layer stacks raised ZeroDivisionError / IndexError
+    lay = jnp.zeros((2, 8, 8, 4))
+    with pytest.raises(ValueError, match="variances"):
+        dof.render_layers(lay, jnp.array([2.0, 1.0]), jnp.array([-1.0, 0.0]), 2)
+    with pytest.raises(ValueError, match="variances"):
+        dof.gather_blur(jnp.ones((8, 8, 3)), jnp.zeros((8, 8), jnp.int32), jnp.array([-1.0, 1.0]), 2)
+    for bad in (jnp.full((8, 8), 2), jnp.full((8, 8), -1)):
+        with pytest.raises(ValueError, match="labels"):
+            dof.gather_blur(jnp.ones((8, 8, 3)), bad, jnp.array([0.0, 1.0]), 2)
+    with pytest.raises(ValueError, match="labels"):
+        dof.gather_blur(jnp.ones((8, 8, 3)), jnp.full((8, 8), 0.7), jnp.array([0.0, 1.0]), 2)
+    with pytest.raises(ValueError, match="image"):
+        dof.blur(jnp.ones((0, 8, 4)), jnp.ones(3))
+    with pytest.raises(ValueError, match="layers"):
+        dof.render_layers(jnp.zeros((0, 8, 8, 4)), jnp.zeros(0), jnp.zeros(0), 2)
+    with pytest.raises(ValueError, match="layers"):
+        dof.composite(jnp.zeros((0, 8, 8, 4)))
+    # under jit the values cannot be seen: a negative variance gives the documented sharpening continuation
+    out = jax.jit(lambda t: dof.render_layers(lay, jnp.array([2.0, 1.0]), t, 2))(jnp.array([-0.1, 0.0]))
+    assert out.shape == (8, 8, 4)

@@ -2,8 +2,9 @@
 
 MUTANTS = {
     # The photographers' shortcut: hyperfocal distance H = f^2 / (N c) without the "+ f", and the limits
-    # H z_f / (H +- z_f). Close (errors of order f / z_f, about 1-2 % here) but the blur at the limits is then
-    # not c_max to 1e-4, and the near limit at the true hyperfocal distance is not H / 2.
+    # H z_f / (H +- z_f). Close (the limits move by a relative f / (H +- z_f), about 0.2 % here) but the blur
+    # changes fast near the limits, so there it misses c_max by about 2 % (not to 1e-4), and the near limit at the
+    # true hyperfocal distance is not H / 2.
     "i-8-limits-solution": '''
 def my_dof_limits(focus_distance, focal_length, f_number, c_max):
     """Near and far depth where the thin-lens blur disc equals c_max; far = inf at or beyond the hyperfocal distance."""
