@@ -116,10 +116,10 @@ claims:
   - id: i-3-code-cast
     page: 427
     source: code
-    claim: scale_bitmap_7_of_16 writes each 16-bit output word as (unsigned short) bitbuf >> (bits - 16).
-    status: corrected
-    correction: In the current public code the cast binds tighter than the shift and drops the top bits - 16 bits of the word, so 6 of every 7 output words can be wrong (all 6 on an all-black page); write (unsigned short)(bitbuf >> (bits - 16)). The oldest version of bitmap.c in the public repository has no cast and is right on this line.
+    claim: scale_bitmap_7_of_16 writes each 16-bit output word as *dp++ = bitbuf >> (bits - 16), keeping the 16 bits below the top of the accumulator.
+    status: confirmed
     tests:
+      - tests/image/test_bitscale.py::test_c_model_agrees_where_the_c_code_is_right_and_loses_the_tails
       - tests/image/test_bitscale.py::test_c_model_7_of_16_cast_precedence_and_byte_order
     section: Errata
   - id: i-3-code-endian

@@ -62,18 +62,17 @@ claims:
     page: 34
     source: gem
     claim: The total number of bitblts required ranges from two to four, depending on the operation.
-    status: corrected
-    correction: "With in-place bitblts into Q's planes and P read only, an exhaustive search gives Q 0, clear and P 2, over, in, out, atop and xor 3: the table's operators never need four when beta <= alpha is used. Four are needed for the mirrored Q over P and Q atop P with the result in Q, and without beta <= alpha atop and xor need more than three."
+    status: confirmed
     tests:
       - tests/image/test_bitcomp.py::test_every_program_computes_its_operator_and_none_is_longer_than_needed
+      - tests/image/test_bitcomp.py::test_with_eight_transfer_modes_p_out_q_needs_four_blts
       - tests/image/test_bitcomp.py::test_without_beta_le_alpha_three_blts_no_longer_suffice_for_atop_and_xor
     section: The gem's claims, checked
   - id: i-7-mirrored-operators
     page: 35
     source: gem
-    claim: Table 1 lists eight operations (clear, P, Q, over, in, out, atop, xor).
-    status: corrected
-    correction: Porter and Duff have twelve; the missing four (Q over P, Q in P, Q out P, Q atop P) are the same formulas with P and Q exchanged, and gems.image.bitcomp provides all twelve.
+    claim: Table 1 lists eight operations (clear, P, Q, over, in, out, atop, xor); Porter and Duff's other four (Q over P, Q in P, Q out P, Q atop P) are the same formulas with P and Q exchanged.
+    status: confirmed
     tests:
       - tests/image/test_bitcomp.py::test_algebra_on_random_bitmaps
     section: Errata

@@ -23,7 +23,8 @@ and the mirrored operators (Q, Q over P, Q in P, Q out P, Q atop P) with P and Q
 pixels and on packed ``uint8``/``uint32`` rows (:mod:`gems.image.bitpack`); every formula keeps zero
 padding bits zero. :func:`porter_duff` is the real-valued premultiplied reference; :func:`run_bitblts`
 executes a program of in-place raster operations ``dst <- f(src, dst)``, and :func:`search_bitblts` finds the
-shortest such programs by breadth-first search over truth tables (the gem says "two to four" bitblts).
+shortest such programs by breadth-first search over truth tables, for all 16 raster operations or a smaller set
+such as the eight :data:`TRANSFER_MODES` (the gem says "two to four" bitblts, without naming the operations).
 
 Exact Boolean arithmetic: jit/vmap-able (batch dimensions lead, the operator name is static); gradients do not
 apply. Outside ``jit``, an undefined pixel ``(0, 1)`` in an input raises ``ValueError``; under ``jit`` it is
@@ -47,6 +48,7 @@ __all__ = [
     "OPERATORS",
     "FACTORS",
     "ROP_NAMES",
+    "TRANSFER_MODES",
     "encode",
     "decode",
     "is_valid",
@@ -230,6 +232,10 @@ def _rop_name(r: int) -> str:
 #: The 16 raster operations f(S, D), keyed by code r: bit (2 s + d) of r is f(s, d).
 ROP_NAMES = {r: _rop_name(r) for r in range(16)}
 
+#: The eight transfer modes of a typical 1980s bitblt (QuickDraw's srcCopy, srcOr, srcXor, srcBic and their notSrc
+#: forms): S, S|D, S^D, ~S&D, ~S, ~S|D, ~(S^D), S&D. None of them negates the destination.
+TRANSFER_MODES = (12, 14, 6, 2, 3, 11, 9, 8)
+
 
 def _rop(r, s, d):
     """Apply raster operation ``r`` to bool arrays / packed words / truth-table integers ``s`` and ``d``."""
@@ -283,14 +289,15 @@ def _truth_tables(valid_only: bool):
     return tt, len(cases)
 
 
-@functools.lru_cache(maxsize=4)
-def search_bitblts(max_blts: int = 3, valid_only: bool = True):
+@functools.lru_cache(maxsize=8)
+def search_bitblts(max_blts: int = 3, valid_only: bool = True, rops: tuple = tuple(range(16))):
     """Shortest bitblt programs for every operator, by breadth-first search over truth tables.
 
     The state is the pair of destination planes ``(Qa, Qb)`` as truth tables over the input cases (the 9
     defined pixel pairs when ``valid_only``, else all 16 bit combinations, undefined ones included); one bitblt
-    replaces Qa or Qb by ``f(src, dst)`` for one of the 16 raster operations and a source among Pa, Pb, Qa, Qb.
-    P is read only and no temporary bitmap is used.
+    replaces Qa or Qb by ``f(src, dst)`` for one of the raster operations ``rops`` (codes of :data:`ROP_NAMES`;
+    all 16 by default, :data:`TRANSFER_MODES` for an eight-mode bitblt) and a source among Pa, Pb, Qa, Qb.
+    P is read only and no temporary bitmap is used. This is one machine model; the gem states none.
 
     Returns
     -------
@@ -305,7 +312,9 @@ def search_bitblts(max_blts: int = 3, valid_only: bool = True):
     for op in OPERATORS:
         a, b = _table(op, *(np.int64(tt[p]) for p in PLANES))
         targets.setdefault(int(key(int(a) & mask, int(b) & mask)), []).append(op)
-    moves = [(dst, r, src) for dst in ("Qa", "Qb") for r in range(16) for src in PLANES]
+    if not rops or any(r not in ROP_NAMES for r in rops):
+        raise ValueError(f"rops must be a non-empty tuple of raster-operation codes 0..15, got {rops!r}")
+    moves = [(dst, r, src) for dst in ("Qa", "Qb") for r in rops for src in PLANES]
     start = int(key(tt["Qa"], tt["Qb"]))
     levels = [(np.array([start]), None, None)]  # per depth: states, index of the parent state, move index
     seen = np.array([start])

@@ -40,6 +40,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from gems._validate import is_concrete
 from gems.image.bitpack import pack_bits, unpack_bits, word_bits
 
 __all__ = [
@@ -188,8 +189,14 @@ def _table_shape(lut, k):
     lut = jnp.asarray(lut)
     if lut.ndim != 1 or lut.shape[0] not in (256, 65536):
         raise ValueError(f"lut must have shape (256,) or (65536,), got {lut.shape}")
+    if not jnp.issubdtype(lut.dtype, jnp.integer):
+        raise ValueError(f"lut must hold integers (k-bit entries), got dtype {lut.dtype}")
     n = 8 if lut.shape[0] == 256 else 16
     _check_kn(k, n)
+    if is_concrete(lut):
+        v = np.asarray(lut)
+        if v.min() < 0 or v.max() >= 2**k:
+            raise ValueError(f"lut entries must be k-bit numbers in [0, {2**k - 1}] for k = {k}, got [{v.min()}, {v.max()}]")
     return lut, n
 
 
@@ -214,8 +221,10 @@ def scale_bitmap(packed, width: int, lut, k: int, rows=None, out_width: int | No
         MSB-first packed rows of ``width`` pixels (``m >= ceil(width / B)``); batch dimensions lead.
     width : int
         Source pixels per row ``W``.
-    lut : array_like, shape (256,) or (65536,)
-        A table from :func:`make_lut` / :func:`gem_lut`: ``n = 8`` or ``16`` input pixels per entry.
+    lut : array_like, shape (256,) or (65536,), integer
+        A table from :func:`make_lut` / :func:`gem_lut`: ``n = 8`` or ``16`` input pixels per entry, each entry a
+        ``k``-bit number. Outside ``jit`` a wider entry raises ``ValueError``; a table traced under ``jit``
+        cannot be checked, and only the low ``k`` bits of each entry are used.
     k : int
         Output pixels per entry, ``1 <= k <= n``.
     rows : (period, residues) or None
@@ -254,7 +263,7 @@ def _scale(arr, width, lut, k, out_width):
     units = _units(arr, width, n)
     vals = lut[units.astype(jnp.int32)].astype(jnp.uint32)
     bits = (vals[..., None] >> jnp.arange(k - 1, -1, -1, dtype=jnp.uint32)) & 1
-    bits = bits.reshape(bits.shape[:-2] + (-1,))[..., :out_width]
+    bits = bits.reshape(bits.shape[:-2] + (bits.shape[-2] * k,))[..., :out_width]  # explicit size: H may be 0
     return pack_bits(bits, arr.dtype)
 
 
@@ -275,6 +284,8 @@ def scale_rows_scan(units, lut, k: int) -> jax.Array:
         Output words of ``n`` bits: after each unit, ``buf = (buf << k) | lut[unit]``; whenever the ``nbits``
         held reach ``n`` the top ``n`` are written; at the end of the row the ``nbits`` left over are shifted
         into position and written (the flush the C code omits). Equals :func:`scale_bitmap`'s bits.
+        A table traced under ``jit`` is not checked: entries wider than ``k`` bits then corrupt the
+        neighbouring output bits (outside ``jit`` they raise ``ValueError``).
     """
     lut, n = _table_shape(lut, k)
     u = jnp.asarray(units)
@@ -346,9 +357,10 @@ def c_model_scale(
         Pixels per source row.
     name : "6/8", "3/8" or "7/16"
     cast_bug : bool
-        7/16 only: model ``*dp++ = (unsigned short) bitbuf >> (bits - 16)``, the line as it reads in the
-        current public repository: the cast binds tighter than the shift, so the top ``bits - 16`` bits of
-        the output word are lost. ``False`` models the correct ``bitbuf >> (bits - 16)``.
+        7/16 only: model ``*dp++ = (unsigned short) bitbuf >> (bits - 16)``, a tempting "clean-up" of the line
+        (the cast binds tighter than the shift, so the top ``bits - 16`` bits of the output word are lost).
+        ``False`` models ``*dp++ = bitbuf >> (bits - 16);``, the line as it reads in the version of
+        ``bitmap.c`` we checked (erich666/GraphicsGems, ``gemsiii/bitmap.c``, commit 3f85c80), which is right.
     little_endian : bool
         7/16 only: the C reads and writes ``unsigned short`` words natively; ``True`` models a
         little-endian machine (the bytes of every 16-bit word swapped on read and on write).
@@ -371,7 +383,9 @@ def c_model_scale(
     period, residues = GEM_ROWS[name]
     out_bytes = -(-(-(-xsize * k // n)) // 8)
     rows = []
-    bitbuf = int(bitbuf0) & ((1 << 64) - 1)  # the errata's fix is bitbuf = 0; it is not reset between rows
+    # the errata's fix is bitbuf = 0; it is not reset between rows. The C declares it int (6/8, 3/8) or long
+    # (7/16); we keep 64 bits: only the low bits reach the output, so the width does not change what is written.
+    bitbuf = int(bitbuf0) & ((1 << 64) - 1)
     for y in range(src.shape[0]):
         bits = 0
         if y % period not in residues:
@@ -385,7 +399,7 @@ def c_model_scale(
             else:
                 b0, b1 = int(q[2 * x]), int(q[2 * x + 1])
                 unit = (b1 << 8 | b0) if little_endian else (b0 << 8 | b1)
-            bitbuf = ((bitbuf << k) | int(table[unit])) & ((1 << 64) - 1)  # a C long
+            bitbuf = ((bitbuf << k) | int(table[unit])) & ((1 << 64) - 1)
             bits += k
             if bits >= n:
                 if n == 8:

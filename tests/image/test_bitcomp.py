@@ -131,6 +131,22 @@ def test_every_program_computes_its_operator_and_none_is_longer_than_needed():
         assert len(bc.PROGRAMS[op]) == (4 if prog is None else len(prog))  # PROGRAMS is minimal
 
 
+def test_with_eight_transfer_modes_p_out_q_needs_four_blts():
+    # a bitblt with the eight QuickDraw-style transfer modes (none negates the destination): the gem's own
+    # table then needs four bitblts for P out Q, so "two to four" fits this machine model
+    pa, pb, qa, qb = (PAIRS[:, i] for i in range(4))
+    best = bc.search_bitblts(4, True, bc.TRANSFER_MODES)
+    counts = {op: None if p is None else len(p) for op, p in best.items()}
+    assert counts == {"clear": 2, "P": 2, "Q": 0, "P over Q": 3, "Q over P": 4, "P in Q": 3, "Q in P": 2,
+                      "P out Q": 4, "Q out P": 2, "P atop Q": 3, "Q atop P": 4, "P xor Q": 3}  # fmt: skip
+    for op, prog in best.items():
+        assert all(r in bc.TRANSFER_MODES for _, r, _ in prog)
+        for x, y in zip(bc.run_bitblts(prog, (pa, pb), (qa, qb)), bc.composite(op, (pa, pb), (qa, qb))):
+            np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+    with pytest.raises(ValueError, match="rops"):
+        bc.search_bitblts(3, True, (16,))
+
+
 def test_without_beta_le_alpha_three_blts_no_longer_suffice_for_atop_and_xor():
     best = bc.search_bitblts(3, False)  # all 16 bit combinations, undefined pixels included
     assert {op for op, p in best.items() if p is None} == {"Q over P", "P atop Q", "Q atop P", "P xor Q"}

@@ -26,9 +26,12 @@ def U(words, width=None):
         w = w.astype(">u%d" % w.dtype.itemsize).view(np.uint8).reshape(w.shape[:-1] + (-1,))
     return np.unpackbits(w, axis=-1, count=width).astype(bool)
 
-# SHA-256 of the three tables of bitmap.c (GG III pp. 425-428, the public code distribution), computed from the
-# C source's initialisers (redux_6_of_8, redux_3_of_8: 256 bytes each) and its table loop (redux_7_of_16,
-# 65 536 unsigned shorts, stored little-endian here), and of its bit_reverse_byte table.
+# SHA-256 of the tables of bitmap.c as distributed with the book's code (erich666/GraphicsGems on GitHub,
+# gemsiii/bitmap.c, commit 3f85c80). How to reproduce: for redux_6_of_8, redux_3_of_8 and bit_reverse_byte, parse
+# the 256 hex values of the C initialiser in index order and hash them as 256 raw bytes; for redux_7_of_16, run the
+# C's BIT() loop (transcribed in test_gem_tables_follow_their_rules_in_the_c_bit_numbering) and hash the 65 536
+# entries as little-endian uint16. A digest checks every entry at once but cannot say which one differs, so a few
+# literal entries (C_ENTRIES) and the rule-by-rule test below back it up.
 C_SHA256 = {
     "6/8": "2e7a31168c351b357afcf1c8411bc1b0e10f9042161969537ba41501cb995e24",
     "3/8": "8af6fa61ea9f41a5771334342d498f487773b4d3354d97a51055b671641f9e19",
@@ -294,3 +297,18 @@ def test_bad_input():
         bs.gem_weights("5/8")
     with pytest.raises(ValueError, match="units"):
         bs.scale_rows_scan(p.astype(jnp.uint16), lut, 3)
+    # a table whose entries are wider than k bits: silent garbage before, a clear error now (both paths)
+    with pytest.raises(ValueError, match="k-bit"):
+        bs.scale_bitmap(p, 16, lut, 2)
+    with pytest.raises(ValueError, match="k-bit"):
+        bs.scale_rows_scan(p, lut, 2)
+    with pytest.raises(ValueError, match="integers"):
+        bs.scale_bitmap(p, 16, lut.astype(jnp.float32), 3)
+
+
+def test_empty_images_give_empty_results():
+    p = bp.pack_bits(np.ones((0, 16), bool))
+    out = bs.scale_bitmap(p, 16, bs.gem_lut("3/8"), 3, bs.GEM_ROWS["3/8"])
+    assert out.shape == (0, 1) and out.dtype == jnp.uint8
+    assert bs.scale_bitmap(p, 16, bs.gem_lut("6/8"), 6).shape == (0, 2)
+    assert bs.rotate180(p, 16).shape == (0, 2)
