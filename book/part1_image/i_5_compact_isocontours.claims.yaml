@@ -27,8 +27,7 @@ claims:
     claim: Tiny triangles (the surface near a grid point) and narrow ones (near a grid edge) can be up to 50 % of the triangles of an edge-interpolated mesh.
     status: confirmed
     tests:
-      - tests/image/test_compact.py::test_tiny_and_narrow_triangles_are_a_large_share_before
-      - tests/image/test_compact.py::test_reduction_is_40_to_60_percent_and_shapes_improve
+      - tests/image/test_compact.py::test_tiny_and_narrow_triangles_are_a_large_share_and_all_collapse
     section: Fewer and better triangles
   - id: i-5-shape-improved
     page: 27
@@ -94,10 +93,11 @@ claims:
     page: 24
     source: gem
     claim: Marching Cubes does not guarantee a continuous contour, since adjacent cubes sharing an ambiguous face may divide it differently.
-    status: not-checkable
-    why: A property of the original 1987 case table; scikit-image's Lewiner and Lorensen methods both produce crack-free meshes (also on random noise), so the cracks cannot be reproduced with the peers available here.
+    status: confirmed
     tests:
+      - tests/image/test_compact.py::test_the_1987_table_cracks_on_an_ambiguous_face_and_skimage_does_not
       - tests/image/test_compact.py::test_skimage_marching_cubes_leaves_no_cracks_even_on_noise
+    section: Cracks of the 1987 table
   - id: i-5-femur
     page: 27
     source: gem

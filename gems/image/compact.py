@@ -62,15 +62,23 @@ __all__ = [
 # input checks (eager only for values)
 
 
+_MAX_POINTS = 2**31 - 1  # linear grid indices are int32
+
+
 def _grid_shape(grid_shape, dim=None) -> tuple[int, ...]:
     try:
-        shape = tuple(int(s) for s in grid_shape)
-    except TypeError as err:
+        raw = tuple(grid_shape)
+        shape = tuple(int(s) for s in raw)
+    except (TypeError, ValueError) as err:
         raise ValueError(f"grid_shape must be a tuple of ints, got {grid_shape!r}") from err
+    if any(s != r for s, r in zip(shape, raw)):
+        raise ValueError(f"grid_shape must have integer entries, got {grid_shape!r}")
     if not shape or any(s < 1 for s in shape):
         raise ValueError(f"grid_shape must have positive entries, got {shape}")
     if dim is not None and len(shape) != dim:
         raise ValueError(f"grid_shape must have {dim} entries for points of dimension {dim}, got {shape}")
+    if int(np.prod(shape, dtype=object)) > _MAX_POINTS:
+        raise ValueError(f"grid_shape {shape} has more than 2**31 - 1 grid points (int32 linear indices)")
     return shape
 
 
@@ -171,7 +179,8 @@ def satellite_means(verts, gid, num_points):
 
     Notes
     -----
-    ``g <- (1/|S_g|) sum_{v in S_g} v`` (GG III, I.5, p. 25), a segment sum. Differentiable in
+    ``g <- (1/|S_g|) sum_{v in S_g} v`` (GG III, I.5, p. 25), a segment sum. Memory is
+    ``O(num_points)``: every grid point gets a row (a 512^3 volume needs about 2 GB in float32). Differentiable in
     ``verts`` (linear); vmap over leading batch axes with ``jax.vmap``.
     """
     v = as_float(verts, "verts")
@@ -314,11 +323,15 @@ def compact_cubes(verts, faces, grid_shape):
     f = np.asarray(faces)
     if v.ndim != 2 or v.shape[-1] != 3:
         raise ValueError(f"verts must have shape (V, 3), got {v.shape}")
+    if f.ndim != 2 or f.shape[-1] != 3:
+        raise ValueError(f"faces must have shape (F, 3), got {f.shape}")
+    if not np.issubdtype(f.dtype, np.integer) and f.size:
+        raise ValueError(f"faces must be integer vertex indices, got dtype {f.dtype}")
     # pad to power-of-two capacities, so that one compilation serves meshes of similar sizes
     cap_v, cap_f = _capacity(len(v)), _capacity(len(f))
     vp = np.zeros((cap_v, 3), v.dtype if np.issubdtype(v.dtype, np.floating) else np.float32)
     vp[: len(v)] = v
-    fp = np.zeros((cap_f, 3), f.dtype if np.issubdtype(f.dtype, np.integer) else np.int32)
+    fp = np.zeros((cap_f, 3), f.dtype if np.issubdtype(f.dtype, np.integer) else np.int32)  # empty faces: int32
     if f.size:
         fp[: len(f)] = f
     if f.size and (f.min() < 0 or f.max() >= len(v)):
@@ -350,7 +363,11 @@ def compact_squares(contours, grid_shape):
         that collapses to a single grid point is dropped.
     """
     shape = _grid_shape(grid_shape, 2)
-    pieces = [np.asarray(c, dtype=np.float64).reshape(-1, 2) for c in contours]
+    pieces = [np.asarray(c, dtype=np.float64) for c in contours]
+    for i, c in enumerate(pieces):
+        if c.size and (c.ndim != 2 or c.shape[1] != 2):
+            raise ValueError(f"contours[{i}] must have shape (N, 2), got {c.shape}")
+    pieces = [c.reshape(-1, 2) for c in pieces]
     if not pieces:
         return []
     closed = [len(c) > 2 and np.array_equal(c[0], c[-1]) for c in pieces]
@@ -395,8 +412,21 @@ def edge_endpoints(verts):
     p0, p1 : (..., V, D) int32
         The edge's endpoints, ``p0 = floor(v)`` and ``p1 = p0 + e_axis`` along the fractional axis;
         ``p1 = p0`` for a vertex exactly at a grid point.
+
+    Notes
+    -----
+    Eagerly, a vertex with two or more fractional coordinates (not on a grid edge) raises
+    ``ValueError``; under ``jit`` it is given the edge along its largest fractional coordinate.
     """
-    return _edge_endpoints(_points(verts))
+    v = _points(verts)
+    if is_concrete(v) and v.size:
+        a = np.asarray(v)
+        if not np.isfinite(a).all():
+            raise ValueError("verts must be finite, got NaN or inf")
+        off = ((a - np.floor(a)) > 0).sum(-1) > 1
+        if off.any():
+            raise ValueError(f"verts must lie on grid edges (at most one fractional coordinate); {int(off.sum())} do not, e.g. {a[off][0].tolist()}")
+    return _edge_endpoints(v)
 
 
 @jax.jit
@@ -429,7 +459,8 @@ def edge_vertices(field, p0, p1, level=0.0):
 
     Notes
     -----
-    Differentiable in ``field`` and ``level``; composed with :func:`satellite_means` it gives the
+    Eagerly, endpoints outside the field raise ``ValueError``; under ``jit`` they are clamped to
+    the field (JAX's gather rule), so the vertex is meaningless. Differentiable in ``field`` and ``level``; composed with :func:`satellite_means` it gives the
     moved grid points as a differentiable function of the samples (for a fixed satellite
     assignment, which is piecewise constant in the samples).
     """
@@ -437,6 +468,11 @@ def edge_vertices(field, p0, p1, level=0.0):
     p0, p1 = jnp.asarray(p0, jnp.int32), jnp.asarray(p1, jnp.int32)
     if p0.shape != p1.shape or p0.ndim < 1 or p0.shape[-1] != field.ndim:
         raise ValueError(f"p0 and p1 must both have shape (..., {field.ndim}), got {tuple(p0.shape)} and {tuple(p1.shape)}")
+    if is_concrete(p0, p1) and p0.size:
+        a, b = np.asarray(p0), np.asarray(p1)
+        hi = np.asarray(field.shape) - 1
+        if min(a.min(), b.min()) < 0 or (a > hi).any() or (b > hi).any():
+            raise ValueError(f"p0 and p1 must index the field of shape {tuple(field.shape)}, got indices in [{min(a.min(), b.min())}, {max(a.max(), b.max())}]")
     return _edge_vertices(field, p0, p1, level)
 
 
@@ -463,10 +499,17 @@ def triangle_quality(verts, faces):
     radius_ratio : (F,) float
         ``2 r / R`` (inradius over half the circumradius): 1 for an equilateral triangle, 0 for a
         degenerate one; ``16 A^2 / (P a b c)`` with area A and perimeter P.
+
+    Notes
+    -----
+    A triangle of zero area (collinear or coincident corners) has both measures 0. Eagerly, NaN or
+    infinite vertices raise ``ValueError``; under ``jit`` they give NaN.
     """
     v = as_float(verts, "verts")
     check_trailing_shape(v, (3,), "verts")
     f = _faces(faces, v.shape[-2])
+    if is_concrete(v) and v.size and not np.isfinite(np.asarray(v)).all():
+        raise ValueError("verts must be finite, got NaN or inf")
     if is_concrete(v, f) and f.ndim == 2 and v.ndim == 2:
         # eagerly, pad to power-of-two sizes so that one compilation serves meshes of similar sizes
         n_v, n_f = v.shape[0], f.shape[0]
@@ -491,7 +534,7 @@ def _quality(v, f):
     ang_a = jnp.arctan2(area2, -jnp.sum(eb * ec, -1))
     ang_b = jnp.arctan2(area2, -jnp.sum(ec * ea, -1))
     ang_c = jnp.arctan2(area2, -jnp.sum(ea * eb, -1))
-    min_angle = jnp.minimum(jnp.minimum(ang_a, ang_b), ang_c)
+    min_angle = jnp.where(area2 > 0, jnp.minimum(jnp.minimum(ang_a, ang_b), ang_c), 0.0)  # 0 when degenerate
     ratio = safe_div(4.0 * area2**2, (la + lb + lc) * la * lb * lc)
     return min_angle, ratio
 

@@ -150,11 +150,11 @@ def test_moved_points_are_differentiable_in_the_samples(x64):
 
 def test_triangle_quality_of_known_triangles():
     v = jnp.array([[0, 0, 0], [1, 0, 0], [0.5, math.sqrt(3) / 2, 0], [0, 1, 0], [2, 0, 0]], jnp.float32)
-    faces = jnp.array([[0, 1, 2], [0, 1, 3], [0, 1, 4]])
+    faces = jnp.array([[0, 1, 2], [0, 1, 3], [0, 1, 4], [3, 3, 3]])  # equilateral, right, collinear, one point
     ang, ratio = (np.asarray(a) for a in cc.triangle_quality(v, faces))
-    np.testing.assert_allclose(ang, [math.pi / 3, math.pi / 4, 0.0], atol=1e-6)
+    np.testing.assert_allclose(ang, [math.pi / 3, math.pi / 4, 0.0, 0.0], atol=1e-6)
     # right isosceles: r = (2 - sqrt 2)/2, R = sqrt(2)/2, 2r/R = 2(sqrt 2 - 1)
-    np.testing.assert_allclose(ratio, [1.0, 2 * (math.sqrt(2) - 1), 0.0], atol=1e-6)
+    np.testing.assert_allclose(ratio, [1.0, 2 * (math.sqrt(2) - 1), 0.0, 0.0], atol=1e-6)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -182,11 +182,19 @@ def test_reduction_is_40_to_60_percent_and_shapes_improve(name):
     assert np.median(r1) > np.median(r0)
 
 
-def test_tiny_and_narrow_triangles_are_a_large_share_before():
-    # GG III, I.5, p. 24: tiny and narrow triangles "up to 50 %"; here: the faces that collapse
-    v, fa, _, _ = meshes("gyroid")
+@pytest.mark.parametrize("name", list(FIELDS))
+def test_tiny_and_narrow_triangles_are_a_large_share_and_all_collapse(name):
+    # GG III, I.5, p. 24: tiny and narrow triangles are "up to 50 %" of the mesh. Geometric definition, independent
+    # of the collapse: tiny = area under 0.05 cell^2, narrow = smallest angle under 15 degrees.
+    v, fa, _, _ = meshes(name)
+    ang = np.degrees(np.asarray(cc.triangle_quality(v, fa)[0]))
+    area = 0.5 * np.linalg.norm(np.cross(v[fa[:, 1]] - v[fa[:, 0]], v[fa[:, 2]] - v[fa[:, 0]]), axis=1)
+    bad = (ang < 15) | (area < 0.05)
     _, keep = cc.collapse_faces(fa, cc.satellites(v, SHAPE))
-    assert 0.4 <= 1 - float(np.mean(keep)) <= 0.6
+    keep = np.asarray(keep)
+    assert 0.2 < bad.mean() <= 0.5  # a large share, within the gem's "up to 50 %"
+    assert not keep[bad].any()  # every one of them collapses
+    assert 0.4 <= 1 - keep.mean() <= 0.6  # and they are about half of what collapses
 
 
 @pytest.mark.parametrize("name,chi", [("sphere", 2), ("torus", 0), ("gaussians", 2)])
@@ -206,7 +214,7 @@ def _area(v, f):
 def test_sphere_hausdorff_distance_and_area():
     r = 10.3
     v, fa, cv, cf = meshes("sphere")
-    # dense samples of the analytic sphere (spacing about 0.05 cell)
+    # dense samples of the analytic sphere (spacing about 0.08 cell)
     k = np.arange(200_000) + 0.5
     z, phi = 1 - 2 * k / len(k), math.pi * (1 + 5**0.5) * k
     s = C0 + r * np.stack([np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], 1)
@@ -374,6 +382,23 @@ def test_bad_inputs():
         cc.satellite_means(v, np.array([0, 1, 64]), 64)
     with pytest.raises(ValueError, match="n_verts"):
         cc.compact_padded(v, np.array([[0, 1, 2]]), (4, 4, 4), n_verts=9)
+    # found in review: these were accepted silently and gave garbage
+    with pytest.raises(ValueError, match="integer"):
+        cc.compact_cubes(v, np.array([[0.7, 1.2, 2.9]]), (4, 4, 4))  # was truncated to (0, 1, 2)
+    with pytest.raises(ValueError, match=r"\(F, 3\)"):
+        cc.compact_cubes(v, np.array([0, 1, 2]), (4, 4, 4))  # was broadcast into every padded row
+    with pytest.raises(ValueError, match=r"\(N, 2\)"):
+        cc.compact_squares([np.array([[0.5, 1, 1], [1, 1.5, 1], [1, 1, 1.5], [0.5, 1, 1]])], (4, 4))  # was reshaped
+    with pytest.raises(ValueError, match="integer entries"):
+        cc.satellites(v, (4.5, 4, 4))
+    with pytest.raises(ValueError, match="2\\*\\*31"):
+        cc.satellites(v, (2000, 2000, 2000))  # int32 linear indices would wrap
+    with pytest.raises(ValueError, match="index the field"):
+        cc.edge_vertices(np.zeros((4, 4, 4)), np.array([[3, 3, 3]]), np.array([[4, 3, 3]]))
+    with pytest.raises(ValueError, match="grid edges"):
+        cc.edge_endpoints(np.array([[0.3, 0.4, 1.0]]))
+    with pytest.raises(ValueError, match="finite"):
+        cc.triangle_quality(np.full((3, 3), np.nan), np.array([[0, 1, 2]]))
     # under jit values cannot be checked: outside points are clipped to the grid, as documented
     out = jax.jit(cc.satellites, static_argnums=1)(jnp.asarray(v + 3), (4, 4, 4))
     assert np.array_equal(np.asarray(out), [63, 63, 63])
@@ -392,22 +417,34 @@ def test_the_marching_cubes_reference_is_spelled_lorensen():
 def test_topology_equals_vtk_vertex_clustering_on_the_dual_grid():
     # Compact Cubes is vertex clustering in unit bins centred on the grid points: VTK's vtkQuadricClustering with
     # those bins (an independent implementation, after Rossignac-Borrel and Lindstrom) must give the same triangles
-    from gems.viz import pyvista as pv
+    # (bare vtkmodules, not pyvista: importing pyvista costs more CPU than the whole test)
+    from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray, vtk_to_numpy
+    from vtkmodules.vtkCommonCore import vtkPoints
+    from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkPolyData
     from vtkmodules.vtkFiltersCore import vtkQuadricClustering
 
     v, fa, cv, cf = meshes("gyroid")
+    poly, points, cells = vtkPolyData(), vtkPoints(), vtkCellArray()
+    points.SetData(numpy_to_vtk(np.ascontiguousarray(v, np.float64), deep=True))
+    cells.SetData(numpy_to_vtkIdTypeArray(np.arange(0, 3 * len(fa) + 1, 3), deep=True),
+                  numpy_to_vtkIdTypeArray(np.ascontiguousarray(fa.reshape(-1), np.int64), deep=True))
+    poly.SetPoints(points)
+    poly.SetPolys(cells)
     qc = vtkQuadricClustering()
-    qc.SetInputData(pv.PolyData.from_regular_faces(v.astype(np.float64), fa))
+    qc.SetInputData(poly)
     qc.SetAutoAdjustNumberOfDivisions(False)
     qc.SetDivisionOrigin(-0.5, -0.5, -0.5)
     qc.SetDivisionSpacing(1.0, 1.0, 1.0)
     qc.SetUseInputPoints(True)  # each cluster is represented by one of its own vertices: rounding gives its bin
     qc.Update()
-    out = pv.wrap(qc.GetOutput())
-    theirs = np.ravel_multi_index(np.floor(np.asarray(out.points) + 0.5).astype(int).T, SHAPE)[out.regular_faces]
+    out = qc.GetOutput()
+    pts = vtk_to_numpy(out.GetPoints().GetData())
+    tri = vtk_to_numpy(out.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+    assert np.array_equal(vtk_to_numpy(out.GetPolys().GetOffsetsArray()), np.arange(0, 3 * len(tri) + 1, 3))
+    theirs = np.ravel_multi_index(np.floor(pts + 0.5).astype(int).T, SHAPE)[tri]
     g, keep = cc.collapse_faces(fa, cc.satellites(v, SHAPE))
     ours = np.asarray(g)[np.asarray(keep)]
-    assert len(out.points) == len(cv)
+    assert len(pts) == len(cv)
     np.testing.assert_array_equal(np.unique(np.sort(theirs, 1), axis=0), np.unique(np.sort(ours, 1), axis=0))
     assert len(theirs) == len(ours) == len(cf)
 
@@ -422,3 +459,45 @@ def test_skimage_marching_cubes_leaves_no_cracks_even_on_noise():
         b = v[np.unique(e[count == 1])]
         assert count.max() == 2 and len(b) > 100
         assert ((b <= 1e-4) | (b >= 19 - 1e-4)).any(axis=1).all()
+
+
+def _face_pairs_1987(positive, face):
+    """Which crossing edges of one cube face the 1987 Marching-Cubes table joins (a model of its described rule).
+
+    Lorensen and Cline reduce the 256 sign patterns to 15 cases by symmetry *and complement*: the "marked" corners
+    are the positive ones when at most four are positive, the negative ones otherwise, and on a face with two
+    diagonal marked corners every one of the 15 cases cuts each marked corner off separately.
+    ``positive``: dict corner -> bool for the cube's eight corners; ``face``: its four corners in cyclic order.
+    """
+    k = sum(positive.values())
+    marked = [positive[c] if k <= 4 else not positive[c] for c in face]
+    edges = [frozenset((face[i], face[(i + 1) % 4])) for i in range(4)]  # edge i joins corners i and i + 1
+    crossing = [edges[i] for i in range(4) if marked[i] != marked[(i + 1) % 4]]
+    if len(crossing) == 2:
+        return {frozenset(crossing)}
+    if len(crossing) == 4:  # ambiguous face: the two edges around each marked corner are joined
+        i = marked.index(True)
+        return {frozenset((edges[i - 1], edges[i])), frozenset((edges[(i + 1) % 4], edges[(i + 2) % 4]))}
+    return set()
+
+
+def test_the_1987_table_cracks_on_an_ambiguous_face_and_skimage_does_not():
+    # GG III, I.5, p. 24 (after Durst 1988): two cubes sharing the face x = 1 with diagonal positive corners
+    # (1,0,0), (1,1,1). Cube A (x in 0..1) has no other positive corner (2 positive: positives are marked); cube B
+    # (x in 1..2) has its four far corners positive (6 positive: by complement the negatives are marked)
+    pos = {(1, 0, 0), (1, 1, 1)} | {(2, y, z) for y in (0, 1) for z in (0, 1)}
+    face = [(1, 0, 0), (1, 1, 0), (1, 1, 1), (1, 0, 1)]
+    cube = lambda x0: {(x, y, z): (x, y, z) in pos for x in (x0, x0 + 1) for y in (0, 1) for z in (0, 1)}
+    a, b = _face_pairs_1987(cube(0), face), _face_pairs_1987(cube(1), face)
+    assert len(a) == len(b) == 2 and a.isdisjoint(b)  # same four face points, joined differently: a hole
+    # a face that is not ambiguous is joined the same way from both sides (no crack), the negative control
+    pos2 = {(1, 0, 0), (1, 1, 0)} | {(2, y, z) for y in (0, 1) for z in (0, 1)}
+    cube2 = lambda x0: {(x, y, z): (x, y, z) in pos2 for x in (x0, x0 + 1) for y in (0, 1) for z in (0, 1)}
+    assert _face_pairs_1987(cube2(0), face) == _face_pairs_1987(cube2(1), face)
+    # scikit-image's "lorensen" method (Lewiner's 256-entry classic table) closes the same configuration
+    vol = np.array([[[1.0 if (x, y, z) in pos else -1.0 for z in (0, 1)] for y in (0, 1)] for x in (0, 1, 2)])
+    for method in ("lewiner", "lorensen"):
+        v, fa, _, _ = marching_cubes(vol, 0.0, method=method)
+        e, count = cc.edge_face_counts(fa)
+        inner = np.isclose(v[e[count == 1]][..., 0], 1.0).all(axis=1)  # a boundary edge lying in the shared face
+        assert not inner.any(), method
