@@ -31,6 +31,7 @@ claims:
     tests:
       - tests/image/test_freeman.py::test_gem_start_rule_traces_a_hole_when_one_lies_left_of_the_seed
       - tests/image/test_freeman.py::test_outer_trace_visits_exactly_the_pixels_4_adjacent_to_the_exterior
+      - tests/image/test_freeman.py::test_outer_chain_is_opencv_findcontours_up_to_its_start
     section: The outermost edge
   - id: i-6-clockwise
     page: 29
@@ -40,6 +41,7 @@ claims:
     tests:
       - tests/image/test_freeman.py::test_closure_orientation_and_lattice_area_identity
       - tests/image/test_freeman.py::test_gem_start_rule_traces_a_hole_when_one_lies_left_of_the_seed
+      - tests/image/test_freeman.py::test_outer_chain_is_opencv_findcontours_up_to_its_start
     section: Independent references
   - id: i-6-cases
     page: 29
@@ -57,7 +59,7 @@ claims:
     claim: On arrival at a sample, the neighbour to the left of the heading (sample C of Fig. 3) is always outside, so the first probe is last_dir + 1 (even) or last_dir + 2 (odd), modulo 8.
     status: confirmed
     tests:
-      - tests/image/test_freeman.py::test_sample_c_is_outside_at_every_step_of_an_outer_trace
+      - tests/image/test_freeman.py::test_sample_c_is_outside_at_every_step_of_every_trace
     section: Sample C is always outside
   - id: i-6-three-bits
     page: 31
@@ -85,3 +87,19 @@ claims:
       - tests/image/test_freeman.py::test_original_termination_cuts_chains_short_and_the_errata_rule_does_not
       - tests/image/test_freeman.py::test_matches_the_model_of_contour_c_on_random_masks
     section: Errata
+  - id: i-6-storage-schemes
+    page: 31-32
+    source: gem
+    claim: A memory-efficient version would count the vectors in a first pass, allocate, and retrace to pack them in 3 bits each; alternatively a linked list of blocks of packed vectors avoids the pre-scan while keeping speed; or the vectors can be streamed to a file.
+    status: not-checkable
+    why: Design advice about memory management in C, with no numbers to reproduce. The JAX version has a static buffer of max_len codes and a flag when it is too short, and pack3/unpack3 do the 3-bit packing; a count-then-retrace scheme works because the walk is deterministic (a retrace with a larger max_len gives the same prefix, tested).
+    tests:
+      - tests/image/test_freeman.py::test_max_len_overflow_is_flagged
+    section: The code
+  - id: i-6-offline-samples
+    page: 31
+    source: gem
+    claim: The whole array need not fit in memory; in_cont may read samples from offline storage at random.
+    status: not-checkable
+    why: A remark about I/O; the tracer reads each sample it probes through one predicate, so it holds by construction, but nothing here runs off-line.
+    section: The code

@@ -116,14 +116,24 @@ def _check_mask(mask) -> jax.Array:
     m = jnp.asarray(mask)
     if m.ndim != 2 or m.shape[0] < 1 or m.shape[1] < 1:
         raise ValueError(f"mask must be a non-empty 2-D array indexed [y, x], got shape {tuple(m.shape)}")
+    return _as_bool(m)
+
+
+def _as_bool(m: jax.Array) -> jax.Array:
     if m.dtype != jnp.bool_:
         if not (jnp.issubdtype(m.dtype, jnp.integer) or jnp.issubdtype(m.dtype, jnp.floating)):
             raise ValueError(f"mask must be Boolean (pixmap == elev), got dtype {m.dtype}")
+        if jnp.issubdtype(m.dtype, jnp.floating) and is_concrete(m) and np.isnan(np.asarray(m)).any():
+            raise ValueError("mask contains NaN: pass a Boolean mask (pixmap == elev); NaN would count as inside")
         m = m != 0
     return m
 
 
 def _check_seed(m: jax.Array, seed, name: str = "seed") -> jax.Array:
+    if not isinstance(seed, jax.Array):
+        a = np.asarray(seed)
+        if a.dtype.kind in "iuf" and a.size and np.all(np.isfinite(a)) and np.abs(a).max() >= 2**31:
+            raise ValueError(f"{name} (x, y) = {a.tolist()} lies outside the {m.shape[1]} x {m.shape[0]} array")
     s = jnp.asarray(seed)
     if s.shape != (2,) or not (jnp.issubdtype(s.dtype, jnp.integer) or (is_concrete(s) and jnp.issubdtype(s.dtype, jnp.floating))):
         raise ValueError(f"{name} must be a pair of integers (x, y), got {seed!r}")
@@ -189,11 +199,20 @@ def _walk_left(m: jax.Array, seed: jax.Array) -> jax.Array:
     return jnp.stack([gap + 1, y]).astype(jnp.int32)
 
 
+def _seed_ok(m, seed):
+    """``(clipped seed, seed is in the array and in the region)``: traced seeds never index out of range
+    (JAX would wrap negative indices and clamp large ones, silently picking another sample)."""
+    h, w = m.shape
+    inb = (seed[0] >= 0) & (seed[0] < w) & (seed[1] >= 0) & (seed[1] < h)
+    sc = jnp.clip(seed, 0, jnp.asarray([w - 1, h - 1], seed.dtype))
+    return sc, inb & m[sc[1], sc[0]]
+
+
 @partial(jax.jit, static_argnames=("max_len", "first_return"))
 def _trace_jit(m, seed, max_len, first_return):
     padded = jnp.pad(m, 1, constant_values=False)
-    start = _walk_left(m, seed)
-    ok = m[seed[1], seed[0]]
+    sc, ok = _seed_ok(m, seed)
+    start = _walk_left(m, sc)
     ch = _follow(padded, start, max_len, first_return)
     return Chain(jnp.where(ok, ch.codes, 0), jnp.where(ok, ch.n, 0), jnp.where(ok, ch.start, seed), ch.closed & ok)
 
@@ -233,8 +252,9 @@ def trace_contour(mask, seed, max_len: int = 1024, *, first_return: bool = False
     boundary is traced (counter-clockwise, positive area) instead of the outer one: use
     :func:`trace_outer`.
 
-    Outside ``jit``, a seed outside the array or the region raises ``ValueError``; under ``jit`` it gives
-    ``n = 0`` and ``closed = False``. Not differentiable (integer output).
+    Outside ``jit``, a seed outside the array or the region raises ``ValueError``; under ``jit`` (where
+    values cannot be checked) it gives ``n = 0``, ``closed = False`` and ``start = seed``. Not
+    differentiable (integer output).
     """
     m = _check_mask(mask)
     s = _check_seed(m, seed)
@@ -243,7 +263,8 @@ def trace_contour(mask, seed, max_len: int = 1024, *, first_return: bool = False
 
 @jax.jit
 def _component_jit(m, seed):
-    grow = jnp.zeros_like(m).at[seed[1], seed[0]].set(m[seed[1], seed[0]])
+    sc, ok = _seed_ok(m, seed)
+    grow = jnp.zeros_like(m).at[sc[1], sc[0]].set(ok)
 
     def body(c):
         g, _ = c
@@ -272,10 +293,10 @@ def component(mask, seed) -> jax.Array:
 @partial(jax.jit, static_argnames=("max_len",))
 def _trace_outer_jit(m, seed, max_len):
     comp = _component_jit(m, seed)
+    sc, ok = _seed_ok(m, seed)
     cols = jnp.arange(m.shape[1], dtype=jnp.int32)
-    x0 = jnp.min(jnp.where(comp[seed[1]], cols, m.shape[1]))
-    start = jnp.stack([x0, seed[1]]).astype(jnp.int32)
-    ok = m[seed[1], seed[0]]
+    x0 = jnp.min(jnp.where(comp[sc[1]], cols, m.shape[1]))
+    start = jnp.stack([x0, sc[1]]).astype(jnp.int32)
     ch = _follow(jnp.pad(comp, 1), jnp.where(ok, start, seed), max_len, False)
     return Chain(jnp.where(ok, ch.codes, 0), jnp.where(ok, ch.n, 0), jnp.where(ok, start, seed), ch.closed & ok)
 
@@ -291,6 +312,12 @@ def trace_outer(mask, seed, max_len: int = 1024) -> Chain:
 
     Parameters and returns as :func:`trace_contour` (``start`` is the leftmost component sample of the
     seed's row). Cost: one :func:`component` flood (``O(radius · H · W)``) plus the trace.
+
+    The points (:func:`chain_to_points`, without the repeated end point) are the list that OpenCV's
+    ``cv2.findContours(component, RETR_EXTERNAL, CHAIN_APPROX_NONE)`` returns, in the same order (same ``(x,
+    y)`` = (column, row) numbers; counter-clockwise in OpenCV's row-0-at-the-top picture, clockwise with y
+    up), rotated to another start: OpenCV starts at the component's first pixel in raster order. Both take
+    the region 8-connected and its outside 4-connected, and both walk spurs out and back.
     """
     m = _check_mask(mask)
     s = _check_seed(m, seed)
@@ -313,7 +340,7 @@ def trace_contours(masks, seeds, max_len: int = 1024, *, outer: bool = False, fi
     m = jnp.asarray(masks)
     if m.ndim not in (2, 3):
         raise ValueError(f"masks must be bool[B, H, W] or bool[H, W], got shape {tuple(m.shape)}")
-    m = m if m.dtype == jnp.bool_ else m != 0
+    m = _as_bool(m)
     s = jnp.asarray(seeds)
     if s.ndim != 2 or s.shape[1] != 2 or (m.ndim == 3 and s.shape[0] != m.shape[0]):
         raise ValueError(f"seeds must be int[B, 2] matching masks {tuple(m.shape)}, got shape {tuple(s.shape)}")
@@ -337,6 +364,7 @@ def trace_contours(masks, seeds, max_len: int = 1024, *, outer: bool = False, fi
 
 
 def _codes_n(codes, n):
+    # Under jit the codes cannot be checked: a code outside 0..7 is clamped to 0 or 7 by the gather.
     c = jnp.asarray(codes)
     if c.ndim < 1 or not jnp.issubdtype(c.dtype, jnp.integer):
         raise ValueError(f"codes must be an integer array (..., L) of directions 0..7, got dtype {c.dtype} shape {c.shape}")
@@ -362,7 +390,10 @@ def _points_jit(start, c, n):
 
 def chain_to_points(start, codes, n=None) -> jax.Array:
     """The points of a chain: ``int32[..., L + 1, 2]``, ``start`` then one point per vector (the last point
-    repeats past ``n``). ``start`` is ``(x, y)``; ``n`` defaults to all of ``codes``."""
+    repeats past ``n``). ``start`` is ``(x, y)``; ``n`` defaults to all of ``codes``.
+
+    This and the other chain measures check, outside ``jit``, that codes lie in 0..7 and ``0 <= n <= L``
+    (``ValueError``); under ``jit`` a code outside 0..7 is clamped to 0 or 7 by the gather (no error)."""
     c, n = _codes_n(codes, n)
     return _points_jit(jnp.asarray(start, jnp.int32), c, n)
 

@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 from scipy import ndimage as ndi
 from scipy.spatial.distance import directed_hausdorff
+
+import cv2
 from skimage import draw, measure
 
 from gems.image import freeman as fr
@@ -161,18 +163,19 @@ def test_gem_start_rule_traces_a_hole_when_one_lies_left_of_the_seed(traces):
     assert float(fr.chain_area(out.codes, out.n)) == -16.0 and tuple(np.asarray(out.start)) == (1, 2)
 
 
-def test_sample_c_is_outside_at_every_step_of_an_outer_trace(traces):
-    """GG III p. 31: the neighbour counter-clockwise of the first probe is never inside."""
-    o = traces["outer"]
-    for i, (m, s) in enumerate(zip(MASKS, SEEDS)):
-        comp = np.pad(_component(m, s), 1)
-        pts = _points(o, i)
-        last = 1
-        for k in range(o.n[i]):
-            d0 = (last + 1) % 8 if last % 2 == 0 else (last + 2) % 8
-            q = pts[k] + fr.DIRS[(d0 + 1) % 8] + 1
-            assert not comp[q[1], q[0]]
-            last = o.codes[i, k]
+def test_sample_c_is_outside_at_every_step_of_every_trace(traces):
+    """GG III p. 31: the neighbour counter-clockwise of the first probe is never inside: on the outer traces
+    and on the gem's own traces, those that go around a hole included (the induction of the chapter)."""
+    for o, region in ((traces["outer"], _component), (traces["gem"], lambda m, s: m)):
+        for i, (m, s) in enumerate(zip(MASKS, SEEDS)):
+            comp = np.pad(region(m, s), 1)
+            pts = _points(o, i)
+            last = 1
+            for k in range(o.n[i]):
+                d0 = (last + 1) % 8 if last % 2 == 0 else (last + 2) % 8
+                q = pts[k] + fr.DIRS[(d0 + 1) % 8] + 1
+                assert not comp[q[1], q[0]], i
+                last = o.codes[i, k]
 
 
 def test_outline_matches_find_contours_and_measures(traces):
@@ -185,6 +188,40 @@ def test_outline_matches_find_contours_and_measures(traces):
         pts = _points(o, i)[:-1].astype(float)
         iso = max(measure.find_contours(np.pad(comp, 1).astype(float), 0.5, fully_connected="high"), key=len)[:, ::-1] - 1  # (x, y)
         assert max(directed_hausdorff(pts, iso)[0], directed_hausdorff(iso, pts)[0]) == pytest.approx(0.5)
+
+
+def _cv2_outer(comp):
+    """OpenCV's outer border of a Boolean component, as (x, y) points with our indexing mask[y, x]."""
+    cs, _ = cv2.findContours(comp.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    assert len(cs) == 1
+    return cs[0][:, 0, :]
+
+
+def test_outer_chain_is_opencv_findcontours_up_to_its_start(traces):
+    """cv2.findContours (Suzuki-Abe border following, RETR_EXTERNAL, CHAIN_APPROX_NONE) as an independent peer.
+
+    Conventions: cv2 returns points (x = column, y = row), we return a start and vectors; same numbers in
+    index space. Both take the region 8-connected (and the outside 4-connected), both treat samples beyond
+    the array as outside, and both walk a one-pixel spur out and back. cv2 walks the *same cycle in the same
+    order*: with row 0 at the top (cv2's picture) it is counter-clockwise, with y up (ours, the gem's)
+    clockwise. Only the start differs: cv2 starts at the component's first pixel in raster order (smallest
+    row, then smallest column); we at the leftmost pixel of the seed's row. A single pixel is one cv2 point
+    and our empty chain (n = 0) of one point. RETR_EXTERNAL skips regions that lie inside another region's
+    hole, so cv2 is given the component alone.
+    """
+    o = traces["outer"]
+    for i, (m, s) in enumerate(zip(MASKS, SEEDS)):
+        comp = _component(m, s)
+        c = _cv2_outer(comp)
+        ys, xs = np.nonzero(comp)
+        assert tuple(c[0]) == (xs[np.argmin(ys)], ys.min())  # cv2's start: first pixel in raster order
+        p = _points(o, i)[: max(int(o.n[i]), 1)]  # our closed cycle without its repeated end point
+        assert len(c) == len(p), i
+        visits = np.nonzero((p == c[0]).all(axis=1))[0]  # cv2's start in our cycle (a pinch is visited twice)
+        assert any(np.array_equal(np.roll(p, -k, axis=0), c) for k in visits), i  # same cycle, same order
+    # connectivity: two pixels touching at a corner are one region for both (8-connected)
+    diag = _canvas(["", ".#", "#."])
+    assert len(_cv2_outer(diag)) == 2 == int(fr.trace_outer(diag, (0, 0), 64).n)
 
 
 def test_disc_perimeter_equals_skimage_and_area_is_below_the_pixel_count():
@@ -257,6 +294,13 @@ def test_vmap_over_seeds_jit_and_integer_masks():
     # under jit a seed outside the region cannot raise: it gives n = 0, closed = False
     bad = jax.jit(lambda s: fr.trace_contour(m, s, 64))(jnp.asarray([0, 0]))
     assert int(bad.n) == 0 and not bool(bad.closed)
+    # ... and so does a seed outside the array: no wrap-around of negative indices (x - W would wrap back to
+    # the seed itself, in the region), no clamping to the edge (reuses the module-level compilations)
+    far = SEEDS.copy()
+    far[0::4, 0] -= W; far[1::4, 1] -= H; far[2::4, 0] += W; far[3::4, 1] += 3 * H
+    for f in (_gem, _outer):
+        ch = f(jnp.asarray(MASKS), jnp.asarray(far))
+        assert np.all(np.asarray(ch.n) == 0) and not np.asarray(ch.closed).any()
 
 
 def test_pack3_uses_three_bits_per_vector_and_round_trips():
@@ -301,3 +345,10 @@ def test_bad_inputs_raise():
         fr.chain_perimeter(jnp.asarray([0, 1]), 3)
     with pytest.raises(ValueError, match="length"):
         fr.unpack3(jnp.zeros(2, jnp.uint8), 6)
+    nan = np.ones((4, 4)); nan[1, 1] = np.nan  # NaN != 0 would silently count as inside
+    with pytest.raises(ValueError, match="NaN"):
+        fr.trace_contour(nan, (0, 0))
+    with pytest.raises(ValueError, match="NaN"):
+        fr.trace_contours(nan, np.zeros((1, 2), np.int32))
+    with pytest.raises(ValueError, match="outside"):
+        fr.trace_contour(m, (10**12, 2))  # not an int32 OverflowError
