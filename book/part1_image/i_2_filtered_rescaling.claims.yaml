@@ -28,7 +28,7 @@ claims:
     source: gem
     claim: When shrinking, stretching the filter by the reduction factor makes the sums proportionally greater, and dividing by the same factor compensates.
     status: corrected
-    correction: Dividing by the factor compensates only on average. The unnormalised per-pixel gain ripples with period one source pixel (box 0.7 to 1.4, triangle about 0.91 to 1.12, B-spline about 0.9955 to 1.0045 at s = 0.7) and is exact only when 1/s is an integer (for the box family). Dividing each list by its sum removes the ripple.
+    correction: Dividing by the factor compensates only on average. The unnormalised per-pixel gain ripples with period one source pixel (box 0.7 to 1.4, triangle about 0.91 to 1.12, B-spline 0.9960 to 1.0045 on the output grid, 0.9955 to 1.0045 over all centres, at s = 0.7) and is exact when 1/s is an integer for every filter that is a partition of unity (all of the gem's but Lanczos3). Dividing each list by its sum removes the ripple.
     tests:
       - tests/image/test_resample.py::test_dc_ripple_of_unnormalised_minification
       - tests/image/test_resample.py::test_gem_grid_is_jax_translation_half_one_minus_s
@@ -93,6 +93,7 @@ claims:
     tests:
       - tests/image/test_resample.py::test_fzoom_golden_row
       - tests/image/test_resample.py::test_gem_convention_matches_filter_c
+      - tests/image/test_resample.py::test_float32_matches_filter_c_to_1e6_on_unit_range_data
       - tests/image/test_resample.py::test_contributions_equal_the_c_lists
       - tests/image/test_resample.py::test_quantized_passes_match_filter_c_and_filter_rcg
     section: The code

@@ -18,22 +18,39 @@ Two conventions
 ``convention="gem"`` reproduces ``filter.c`` (fzoom v0.20) arithmetic: centre ``c = i / s`` (no
 half-pixel offset), taps ``ceil(c - width) .. floor(c + width)``, weights **not normalised**, the C's
 asymmetric mirror boundary (``j < 0 -> -j``, ``j >= n -> 2n - 1 - j``), rows before columns. The
-contributor lists are built in float64 NumPy exactly as the C builds them; with ``jax_enable_x64`` the
-passes run in float64 too and agree with the C's doubles to rounding (about 1e-13 on 0..255 data).
-In float32 the agreement is float32's (a few 1e-5 on 0..255 data).
+contributor lists are built in float64 NumPy on the host from the (static) sizes, exactly as the C builds
+them, and cast once to the image's dtype.
+
+Matching ``filter.c`` to 1e-6
+-----------------------------
+The call is ``zoom(img, (h, w), filter)`` with ``filter`` one of ``"hermite"`` (the C's ``filter``, the
+default), ``"box"``, ``"triangle"``, ``"bell"``, ``"bspline"``, ``"lanczos3"``, ``"mitchell"`` (B = C = 1/3),
+an fzoom letter, or a C function name (``"B_spline_filter"``); ``convention="gem"`` is the default. The C keeps
+weights and sums in double; how close we come depends only on the dtype of the passes:
+
+* ``jax.config.update("jax_enable_x64", True)`` (or ``with jax.enable_x64(True):``) and a float64 or integer
+  image: float64 passes, within about 1e-13 of the C on 0..255 data (tested at 1e-9 against a transcription);
+* float32 and data in [0, 1] (divide by 255, multiply the result back only if you accept float32): within
+  about 2e-7 of the C's values / 255;
+* float32 and 0..255 data: **not** 1e-6. One float32 ulp at 128..256 is 1.5e-5, so the intermediate image
+  alone is off by up to 7.6e-6 and the result by a few 1e-5, however the sums are ordered.
+
+``quantize=None`` (the default) is the C's arithmetic without its ``(Pixel)`` stores; ``quantize="truncate"``
+adds them (exact grey levels, reliable in float64 only).
 
 ``convention="centered"`` is the modern one (Pillow's ``Image.resize``, ``jax.image.resize``):
 pixel centres at half integers, ``c = (i + 1/2) / s - 1/2``, weights normalised to sum 1, taps outside
 the image dropped (``boundary="zero"`` then renormalised). The pieces can be mixed through
 ``center=``, ``normalize=`` and ``boundary=``.
 
-Filters (name, fzoom letter, support)
--------------------------------------
+Filters (name, fzoom letter, support, filter.c function)
+--------------------------------------------------------
 ``hermite`` (``h``, 1; the gem's default cubic ``2|t|^3 - 3|t|^2 + 1``), ``box`` (``b``, 0.5; value
 1 on ``(-1/2, 1/2]``), ``triangle`` (``t``, 1), ``bell`` (``q``, 1.5; box*box*box), ``bspline``
 (``B``, 2; the cubic B-spline), ``lanczos3`` (``l``, 3; ``sinc(t) sinc(t/3)``) and ``mitchell``
-(``m``, 2; Mitchell-Netravali with parameters ``B``, ``C``, default 1/3, 1/3). Both the words and the
-fzoom letters are accepted (letters are case sensitive: ``b`` box, ``B`` B-spline).
+(``m``, 2; Mitchell-Netravali with parameters ``B``, ``C``, default 1/3, 1/3). The words (any case,
+``-``/``_`` ignored), filter.c's function names (``box_filter``, ``B_spline_filter``, ``filter`` for the
+default) and the fzoom letters are accepted (letters are case sensitive: ``b`` box, ``B`` B-spline).
 
 Boundaries
 ----------
@@ -106,8 +123,11 @@ def filter_name(name: str) -> str:
     if name in FZOOM_LETTERS:
         return FZOOM_LETTERS[name]
     low = name.lower().replace("-", "").replace("_", "")
+    if low.endswith("filter") and low != "filter":  # filter.c's function names: box_filter, B_spline_filter, ...
+        low = low[: -len("filter")]
     low = {"bartlett": "triangle", "cubic": "hermite", "filter": "hermite", "default": "hermite", "bsplinecubic": "bspline",
-           "cubicbspline": "bspline", "lanczos": "lanczos3", "bilinear": "triangle", "linear": "triangle"}.get(low, low)
+           "cubicbspline": "bspline", "lanczos": "lanczos3", "bilinear": "triangle", "linear": "triangle",
+           "quadratic": "bell", "mitchellnetravali": "mitchell"}.get(low, low)
     if low not in SUPPORT:
         raise ValueError(f"unknown filter {name!r}: expected one of {FILTERS} or an fzoom letter {tuple(FZOOM_LETTERS)}")
     return low
@@ -176,6 +196,14 @@ def kernel(name: str, t, B=1.0 / 3.0, C=1.0 / 3.0) -> jax.Array:
     """
     name = filter_name(name)
     t = as_float(t, "t")
+    if name == "mitchell":
+        return _kernel_jit(name, t, jnp.asarray(B, t.dtype), jnp.asarray(C, t.dtype))
+    return _kernel_jit(name, t, None, None)
+
+
+@functools.partial(jax.jit, static_argnums=0)
+def _kernel_jit(name, t, B, C):
+    """One compiled kernel per (filter, shape, dtype): eager evaluation compiled every jnp operation apart."""
     a = jnp.abs(t)
     if name == "hermite":
         return jnp.where(a < 1, (2 * a - 3) * a * a + 1, 0.0)
@@ -260,7 +288,13 @@ def _params(name, B, C):
         if B is not None or C is not None:
             raise ValueError(f"B and C are parameters of the mitchell filter, not of {name!r}")
         return None
-    return (1.0 / 3.0 if B is None else B), (1.0 / 3.0 if C is None else C)
+    B, C = (1.0 / 3.0 if B is None else B), (1.0 / 3.0 if C is None else C)
+    for label, v in (("B", B), ("C", C)):
+        if np.ndim(v) != 0:
+            raise ValueError(f"{label} must be a scalar, got shape {np.shape(v)}")
+        if is_concrete(v) and not np.isfinite(float(v)):
+            raise ValueError(f"{label} must be finite, got {v!r}")
+    return B, C
 
 
 def _np_mitchell(t, B, C):
@@ -413,8 +447,8 @@ def _check_common(filter, convention, center, normalize, boundary, quantize, B, 
 
 def _image(image, name="image"):
     arr = as_float(image, name)
-    if is_concrete(image) and arr.size and not np.all(np.isfinite(np.asarray(image, dtype=np.float64))):
-        raise ValueError(f"{name} must be finite")
+    if is_concrete(arr) and arr.size and not np.all(np.isfinite(np.asarray(arr))):
+        raise ValueError(f"{name} must be finite in {arr.dtype} (NaN, inf, or a value too large for the dtype)")
     return arr
 
 
@@ -455,7 +489,9 @@ def resample(
     if x.ndim == 0:
         raise ValueError("x must have at least one axis")
     name, (center, normalize, boundary), params = _check_common(filter, convention, center, normalize, boundary, quantize, B, C)
-    axis = axis % x.ndim
+    if isinstance(axis, bool) or not isinstance(axis, (int, np.integer)) or not -x.ndim <= axis < x.ndim:
+        raise ValueError(f"axis must be an integer in [-{x.ndim}, {x.ndim}), got {axis!r}")
+    axis = int(axis) % x.ndim
     _check_sizes(int(x.shape[axis]), n_dst)
     return _resample_core(x, params, n_dst, axis, name, center, normalize, boundary, quantize)
 
@@ -508,14 +544,24 @@ def zoom(
 
     Notes
     -----
+    Precision: the weights are float64 on the host, cast to the image's dtype. To agree with ``filter.c``
+    to 1e-6, enable x64 (float64 passes, about 1e-13) or use float32 data scaled to [0, 1] (about 2e-7);
+    float32 on 0..255 data is within a few 1e-5 only (see the module docstring).
+
     Cost: ``H W' K_x + H' W' K_y`` multiply-adds, with ``K`` about ``2 support / min(s, 1) + 1`` taps per
     output pixel, against ``H' W' K_x K_y`` for the direct 2-D filter (GG III, I.2, p. 8). Under ``jit`` the
-    sizes and options must be static; bad image values are not checked there (NaN propagates).
+    sizes and options must be static; bad image values are not checked there: a NaN or inf pixel makes the
+    whole output row and column it feeds NaN (the float passes are products with a dense banded matrix,
+    whose zeros times inf are NaN). Outside ``jit`` non-finite values (also after the cast to float32)
+    raise ``ValueError``.
 
     Example
     -------
     >>> ramp = np.tile(np.arange(0, 256, 32), (4, 1))
-    >>> zoom(ramp, (4, 12), "t", quantize="truncate")[0]   # fzoom -x 12 -y 4 -f t
+    >>> np.asarray(zoom(ramp, (4, 12), "t", quantize="truncate"))[0].astype(int).tolist()  # fzoom -x 12 -y 4 -f t
+    [0, 21, 42, 64, 85, 106, 128, 149, 170, 192, 213, 224]
+    >>> with jax.enable_x64(True):                          # the C's doubles, without the 8-bit stores
+    ...     out = zoom(np.asarray(img, np.float64), (37, 53), "lanczos3")
     """
     image = _image(image)
     if image.ndim < 2:

@@ -183,6 +183,22 @@ def test_gem_convention_matches_filter_c():
     assert worst < 1e-9, worst
 
 
+def test_float32_matches_filter_c_to_1e6_on_unit_range_data():
+    """The docstring's recipe without x64: float32 data in [0, 1] is within 1e-6 of the C's doubles / 255,
+    while 0..255 data in float32 is not (one ulp at 128..256 is 1.5e-5)."""
+    img = images()[1]
+    worst = worst255 = 0.0
+    for out_hw in SIZES[img.shape]:
+        for name in FILTERS:
+            ref = c_zoom(img, out_hw, name)
+            got = np.asarray(rs.zoom((img / 255).astype(np.float32), out_hw, name), np.float64)
+            worst = max(worst, float(np.max(np.abs(got - ref / 255))))
+            g255 = np.asarray(rs.zoom(img.astype(np.float32), out_hw, name), np.float64)
+            worst255 = max(worst255, float(np.max(np.abs(g255 - ref))))
+    assert worst < 1e-6, worst
+    assert 1e-6 < worst255 < 2e-4, worst255
+
+
 def test_quantized_passes_match_filter_c_and_filter_rcg():
     """Truncation (filter.c) and rounding with the constant-region rule (filter_rcg.c), pass by pass."""
     with jax.enable_x64(True):
@@ -315,7 +331,7 @@ def test_triangle_bell_bspline_are_repeated_box_convolutions():
 
 
 def test_dc_ripple_of_unnormalised_minification():
-    """Constant image, s = 0.7: box 0.7..1.4, triangle ~0.91..1.12, B-spline ~0.9955..1.0045; s = 1/2 exact."""
+    """Constant image, s = 0.7: box 0.7..1.4, triangle ~0.91..1.12, B-spline 0.9960..1.0045 (on the grid); s = 1/2 exact."""
     with jax.enable_x64(True):
         def gain(name, n_src, n_dst):
             _, w = rs.contributions(n_src, n_dst, name)
@@ -469,13 +485,19 @@ def test_scipy_zoom_without_prefilter_is_the_bspline_filter():
 
 
 def test_opencv_linear_and_cubic_magnification():
+    """Enlarging, cv2's INTER_LINEAR / INTER_CUBIC are our centred triangle / Mitchell (0, 3/4) with a clamped
+    border on every pixel; INTER_AREA is the centred box at a factor 1/2 and not at 0.6 (pixel-overlap weights)."""
     cv2 = pytest.importorskip("cv2")
     rng = np.random.default_rng(8)
-    img = rng.uniform(0, 1, (20, 25)).astype(np.float32)
+    img = rng.uniform(0, 1, (20, 26)).astype(np.float32)
     for flag, name, kw in ((cv2.INTER_LINEAR, "triangle", {}), (cv2.INTER_CUBIC, "mitchell", dict(B=0.0, C=0.75))):
         ref = cv2.resize(img, (61, 43), interpolation=flag)
         got = np.asarray(rs.zoom(img, (43, 61), name, center="half", boundary="edge", normalize=True, **kw))
-        np.testing.assert_allclose(got[3:-3, 3:-3], ref[3:-3, 3:-3], atol=1e-4)
+        np.testing.assert_allclose(got, ref, atol=2e-6)
+    np.testing.assert_allclose(np.asarray(rs.zoom(img, (10, 13), "box", convention="centered")),
+                               cv2.resize(img, (13, 10), interpolation=cv2.INTER_AREA), atol=1e-6)
+    odd = cv2.resize(img, (16, 12), interpolation=cv2.INTER_AREA)
+    assert np.max(np.abs(np.asarray(rs.zoom(img, (12, 16), "box", convention="centered")) - odd)) > 1e-2
 
 
 # ------------------------------------------------------------------------------------------------------------
@@ -503,7 +525,7 @@ def test_gradients_in_image_and_mitchell_parameters():
         g = jax.jit(lambda b, c: rs.zoom(img, (4, 10), "mitchell", convention="centered", B=b, C=c))
         check_grads(g, (0.0, 0.5), order=2, modes=("rev",))  # Catmull-Rom, a structured point
         # the weights are linear in (B, C) in the gem's convention, so two passes give a quadratic
-        g2 = jax.grad(jax.grad(lambda b: jnp.sum(rs.zoom(img, (4, 10), "mitchell", B=b, C=0.2))))
+        g2 = jax.jit(jax.grad(jax.grad(lambda b: jnp.sum(rs.zoom(img, (4, 10), "mitchell", B=b, C=0.2)))))
         assert abs(float(g2(0.1)) - float(g2(0.9))) < 1e-10 and abs(float(g2(0.5))) > 1e-6
 
 
@@ -594,3 +616,28 @@ def test_gather_path_equals_dense_path(monkeypatch):
         monkeypatch.setattr(rs, "_DENSE_LIMIT", 0)
         gathered = np.asarray(rs.zoom(img, (14, 7), "lanczos3"))
     np.testing.assert_allclose(gathered, dense, atol=1e-12)
+
+
+def test_bad_values_found_after_the_cast_and_bad_axes_and_parameters():
+    """Review fixes: a finite float64 image that overflows float32 becomes inf (silent NaN output before);
+    an out-of-range axis was wrapped modulo ndim; B, C must be finite scalars."""
+    big = np.full((4, 5), 1e39)  # finite in float64, inf in float32
+    with pytest.raises(ValueError), np.errstate(over="ignore"):  # (numpy warns of the overflow in the cast)
+        rs.zoom(big.astype(np.float64), (3, 3))  # default dtype float32 here (no x64)
+    with pytest.raises(ValueError):
+        rs.resample(np.zeros((4, 5)), 3, axis=2)
+    with pytest.raises(ValueError):
+        rs.resample(np.zeros((4, 5)), 3, axis=-3)
+    assert rs.resample(np.zeros((4, 5)), 3, axis=-2).shape == (3, 5)
+    for bad in (float("nan"), np.array([0.1, 0.2])):
+        with pytest.raises(ValueError):
+            rs.zoom(np.zeros((4, 5)), (3, 3), "mitchell", B=bad)
+
+
+def test_filter_c_function_names_are_accepted():
+    """A caller transcribing filter.c may pass its function names; each selects the same filter."""
+    names = {"filter": "hermite", "box_filter": "box", "triangle_filter": "triangle", "bell_filter": "bell",
+             "B_spline_filter": "bspline", "Lanczos3_filter": "lanczos3", "Mitchell_filter": "mitchell",
+             "B-spline": "bspline", "Lanczos3": "lanczos3", "Mitchell": "mitchell"}
+    for given, want in names.items():
+        assert rs.filter_name(given) == want, given
