@@ -16,7 +16,7 @@ claims:
   - id: i-9-raster-linear
     page: 40
     source: gem
-    claim: Filling every region and eroding once takes the fill time of all regions plus one erosion pass, growing linearly with the total filled area.
+    claim: Filling every region and eroding once takes the fill time of all regions plus one erosion pass, growing linearly with the total filled area (checked on the book's span fill by counting every byte it writes; this book's vectorised fill does O(n H W) work instead).
     status: confirmed
     tests:
       - tests/image/test_scallops.py::test_pair_tests_grow_quadratically_and_raster_work_linearly
@@ -92,13 +92,14 @@ claims:
     correction: Filling the bottom border writes 64 + 2 bytes from offset 1 of the 66-byte buffer, one byte past its end, on every call. erode_frame pads the frame instead.
     tests:
       - tests/image/test_scallops.py::test_erode_overflows_its_row_buffer_by_one_byte
+      - tests/image/test_scallops.py::test_in_place_three_buffer_erosion_equals_the_vectorised_one
     section: Errata
   - id: i-9-val4-overflow
     page: 41
     source: code
     claim: erode compares the sum of the four neighbours with val4 = 4 * val_fill to decide whether all four equal the fill value.
     status: corrected
-    correction: val4 is an unsigned char, so for fill values of 64 or more 4 * val_fill wraps and nothing erodes (a disc of radius 10 filled with 255 keeps all its 349 pixels); and a sum equal to 4 * val_fill does not mean four equal neighbours when the frame holds other values. erode_frame compares each neighbour.
+    correction: val4 is an unsigned char, so for fill values of 64 or more 4 * val_fill wraps and nothing erodes (a disc of radius 10 filled with 255 keeps all its 349 pixels); for 64, 128 and 192 val4 is 0, so a filled pixel with four background neighbours is erased instead (a one-pixel circle vanishes); and a sum equal to 4 * val_fill does not mean four equal neighbours when the frame holds other values. erode_frame compares each neighbour.
     tests:
       - tests/image/test_scallops.py::test_val4_wraps_for_fill_values_of_64_and_more
     section: Errata

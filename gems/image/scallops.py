@@ -5,9 +5,10 @@ only the filled pixels that have a pixel outside the union among their four edge
 
     B = F & ~(F[x-1] & F[x+1] & F[y-1] & F[y+1])
 
-What remains is the envelope of the union, for circles a chain of arcs, the "scallops". The cost is the filled
-area plus one pass over the frame, linear in the number of regions, where intersecting arcs analytically compares
-every circle with every other one.
+What remains is the envelope of the union, for circles a chain of arcs, the "scallops". In the gem's span filling
+the cost is the total filled area (overlaps written again) plus one pass over the frame, where intersecting arcs
+analytically compares every circle with every other one (``O(n^2)``). This module's :func:`fill_circles` trades
+that for vectorisation: one predicate per circle over the whole frame, ``O(n H W)`` work in one fused pass.
 
 Frames are indexed ``frame[y, x]`` (row ``y``, column ``x``), as the book's ``frame[y * 64 + x]``; circles are given
 by integer centres ``(x, y)`` and radii.
@@ -55,6 +56,7 @@ __all__ = [
     "envelope_arcs",
     "distance_to_envelope",
     "fill_circle_c",
+    "erode_c",
     "scallops_c",
 ]
 
@@ -65,12 +67,12 @@ __all__ = [
 
 def _shape(shape) -> tuple[int, int]:
     try:
-        h, w = (int(s) for s in shape)
+        h, w = shape
     except (TypeError, ValueError) as err:
         raise ValueError(f"shape must be a pair (H, W) of positive ints, got {shape!r}") from err
-    if h < 1 or w < 1:
+    if not all(isinstance(s, (int, np.integer)) and not isinstance(s, bool) for s in (h, w)) or h < 1 or w < 1:
         raise ValueError(f"shape must be a pair (H, W) of positive ints, got {shape!r}")
-    return h, w
+    return int(h), int(w)
 
 
 def _circles(centers, radii, integer: bool):
@@ -87,6 +89,9 @@ def _circles(centers, radii, integer: bool):
                     continue
                 raise ValueError(f"{name} must be integers for the midpoint fill, got dtype {a.dtype}")
         c, r = c.astype(jnp.int32), r.astype(jnp.int32)
+    finite = lambda a: bool(np.all(np.isfinite(np.asarray(a))))  # noqa: E731
+    if not integer and is_concrete(c, r) and not (finite(c) and finite(r)):
+        raise ValueError("centers and radii must be finite (no NaN or inf)")
     if is_concrete(r) and r.size and np.asarray(r).min() < 0:
         raise ValueError(f"radii must be >= 0, got min {np.asarray(r).min()}")
     return c, r
@@ -103,16 +108,44 @@ def _border(border) -> bool:
 
 
 def midpoint_half_widths(r, r_max: int) -> jax.Array:
-    """Half-widths of the spans the gem's midpoint fill draws, ``int32[r_max + 1]`` indexed by ``|row - yc|``.
+    """Half-widths of the spans the gem's midpoint fill draws (GG III, I.9, p. 40), indexed by ``|row - yc|``.
 
-    Entry ``k`` is the half-width of the span on rows ``yc +- k`` (the span covers ``xc - w .. xc + w``), ``-1`` for
-    ``k > r``. ``r`` is an integer radius ``0 <= r <= r_max`` (traced under ``jit``/``vmap``); ``r_max`` is static.
+    Parameters
+    ----------
+    r : int scalar
+        The radius in pixels, ``0 <= r <= r_max``. May be traced (``jit``, ``vmap`` over radii).
+    r_max : int
+        Static bound on ``r``: the length of the table and of the ``lax.scan`` is ``r_max + 1``.
 
-    The loop is the one of ``fill_circle`` in ``scallops8.c``: ``x = 0, y = r, d = 1 - r, dE = 3, dSE = 5 - 2r``;
-    while ``y >= x``: if ``d < 0``, ``d += dE, dSE += 2`` and spans of half-width ``y`` on rows ``yc +- x``; else
-    ``d += dSE, dSE += 4``, spans of half-width ``y`` on rows ``yc +- x`` and ``x`` on rows ``yc +- y``, then
-    ``y -= 1``; then ``dE += 2, x += 1``. Each row keeps its widest span.
+    Returns
+    -------
+    int32[r_max + 1]
+        Entry ``k`` is the half-width ``w`` of the span on rows ``yc +- k`` (the span covers ``xc - w .. xc + w``),
+        ``-1`` for ``k > r``.
+
+    Notes
+    -----
+    The midpoint circle algorithm with second-order differences (Foley et al. 1990), as in ``fill_circle`` of
+    ``scallops8.c``: ``x = 0, y = r, d = 1 - r, dE = 3, dSE = 5 - 2r``; while ``y >= x``: if ``d < 0``,
+    ``d += dE, dSE += 2`` and spans of half-width ``y`` on rows ``yc +- x``; else ``d += dSE, dSE += 4``, spans of
+    half-width ``y`` on rows ``yc +- x`` and ``x`` on rows ``yc +- y``, then ``y -= 1``; then ``dE += 2, x += 1``.
+    Each row keeps its widest span. Outside ``jit`` a radius outside ``0 .. r_max`` raises ``ValueError``; under
+    ``jit`` a negative radius gives all ``-1`` (no span) and a radius above ``r_max`` a truncated, wrong table
+    (the loop stops after ``r_max + 1`` steps).
     """
+    if not isinstance(r_max, (int, np.integer)) or isinstance(r_max, bool) or r_max < 0:
+        raise ValueError(f"r_max must be a non-negative int, got {r_max!r}")
+    if is_concrete(r):
+        rv = np.asarray(r)
+        if rv.shape != () or not np.issubdtype(rv.dtype, np.integer) and rv != np.round(rv):
+            raise ValueError(f"r must be an integer scalar, got {r!r}")
+        if not 0 <= int(rv) <= r_max:
+            raise ValueError(f"r must satisfy 0 <= r <= r_max = {r_max}, got {int(rv)}")
+    return _half_widths(jnp.asarray(r).astype(jnp.int32), int(r_max))
+
+
+@partial(jax.jit, static_argnames=("r_max",))
+def _half_widths(r, r_max):
     r = jnp.asarray(r, jnp.int32)
 
     def step(carry, x):
@@ -142,7 +175,7 @@ def _fill_jit(centers, radii, shape, r_max, method):
         dx, dy = X - c[0], Y - c[1]
         if method == "disk":
             return dx * dx + dy * dy <= r * r
-        hw = midpoint_half_widths(r, r_max)
+        hw = _half_widths(r, r_max)
         k = jnp.abs(dy)
         return (k <= r) & (jnp.abs(dx) <= hw[jnp.minimum(k, r_max)])
 
@@ -168,14 +201,25 @@ def fill_circles(shape, centers, radii, method: str = "midpoint", r_max: int | N
         ``draw.disk`` uses the strict ``<``.
     r_max : int, optional
         Static bound on the radii for the midpoint table (default: the largest radius rounded up to a power of
-        two, at least 16, which needs concrete radii; give it under ``jit``).
+        two, at least 16, which needs concrete radii; give it under ``jit``). Ignored by ``method="disk"``.
+
+    Returns
+    -------
+    bool[H, W]
+        ``True`` on the pixels covered by at least one circle.
 
     Notes
     -----
     Each circle is filled with one predicate over the frame (``vmap`` over circles, then ``any``), the
-    order-independent union of the gem's overwriting (GG III, I.9, p. 40). The midpoint disk is symmetric in x
-    and y and lies inside ``x^2 + y^2 <= r^2 + r``. Negative radii raise ``ValueError`` outside ``jit``; under
-    ``jit`` they fill nothing. Not differentiable.
+    order-independent union of the gem's overwriting (GG III, I.9, p. 40). That is ``O(n H W)`` work, not the
+    gem's ``O(total area)`` span writing: no scattered writes (good for a GPU), but on a CPU with many small
+    circles in a large frame a span filler such as ``cv2.circle`` is much faster (``benchmarks/bench_scallops.py``). The
+    midpoint disk is symmetric in x and y and lies inside ``x^2 + y^2 <= r^2 + r``.
+
+    Outside ``jit``: negative, non-integer (midpoint) or non-finite (disk) centres and radii, and radii above
+    ``r_max``, raise ``ValueError``. Under ``jit`` values cannot be checked: negative radii fill nothing, NaN
+    centres or radii (disk) fill nothing, and a midpoint radius above ``r_max`` gives a wrong (truncated) disc.
+    Integer centres must keep ``(x - xc)^2`` within ``int32`` (``|x - xc| < 46341``). Not differentiable.
     """
     h, w = _shape(shape)
     if method not in ("midpoint", "disk"):
@@ -183,7 +227,9 @@ def fill_circles(shape, centers, radii, method: str = "midpoint", r_max: int | N
     c, r = _circles(centers, radii, integer=method == "midpoint")
     if method == "disk":
         c, r = c.astype(jnp.result_type(float)), r.astype(jnp.result_type(float))
-    if r_max is None:
+    if method == "disk":
+        r_max = 0  # unused: one compilation whatever the radii
+    elif r_max is None:
         if not is_concrete(r):
             raise ValueError("r_max must be given under jit (a static bound on the radii)")
         top = int(np.asarray(r).max()) if r.size else 0
@@ -213,7 +259,21 @@ def erode4_boundary(mask, border: str = "closed") -> jax.Array:
     pixels (the book's code: the outline stays open where a region is clipped by the frame), ``"closed"`` with
     background (the outline runs along the frame's edge). Equals
     ``mask & ~scipy.ndimage.binary_erosion(mask, generate_binary_structure(2, 1), border_value=open)`` and, for
-    ``"open"``, ``skimage.segmentation.find_boundaries(mask, connectivity=1, mode="inner")``. Leading axes batch.
+    ``"open"``, ``skimage.segmentation.find_boundaries(mask, connectivity=1, mode="inner")``, the morphological
+    inner boundary (GG III, I.9, p. 41); the outline it gives is 8-connected.
+
+    Parameters
+    ----------
+    mask : bool[..., H, W]
+        The filled frame(s); leading axes batch. A non-Boolean array counts as filled where it is ``!= 0`` (NaN
+        counts as filled).
+    border : {"closed", "open"}
+        What lies outside the frame: background (``"closed"``, the default) or filled (``"open"``).
+
+    Returns
+    -------
+    bool[..., H, W]
+        The outline pixels, a subset of ``mask``.
     """
     m = jnp.asarray(mask)
     if m.ndim < 2:
@@ -239,21 +299,62 @@ def erode_frame(frame, val_fill, val_erode, border: str = "open") -> jax.Array:
     With ``val_erode = 0`` (the background) only the outline remains; another value refills the interior
     (GG III, p. 41). Unlike ``scallops8.c``, each neighbour is compared with ``val_fill`` (the C tests
     ``l + r + t + b == 4 * val_fill`` in an ``unsigned char``, which wraps for ``val_fill >= 64`` and is fooled by
-    other colours). ``border`` as in :func:`erode4_boundary` (``"open"``: the border holds ``val_fill``).
+    other colours). ``border`` as in :func:`erode4_boundary` (``"open"``: the border holds ``val_fill``,
+    ``"closed"``: it holds 0, the background).
+
+    Parameters
+    ----------
+    frame : int[H, W]
+        Any integer dtype (``uint8`` like the book's frame buffer).
+    val_fill, val_erode : int
+        The regions' fill value and the value their interiors become; both must fit ``frame.dtype``.
+    border : {"open", "closed"}
+
+    Returns
+    -------
+    int[H, W]
+        Same dtype as ``frame``: outline pixels keep ``val_fill``, interior pixels become ``val_erode``.
+
+    Notes
+    -----
+    Outside ``jit`` values that are not integers or do not fit the dtype raise ``ValueError``; under ``jit`` they
+    are cast to the frame's dtype (``300`` in ``uint8`` becomes ``44``) before the comparison.
     """
     f = jnp.asarray(frame)
     if f.ndim != 2 or not jnp.issubdtype(f.dtype, jnp.integer):
         raise ValueError(f"frame must be a 2-D integer array, got dtype {f.dtype} shape {tuple(f.shape)}")
     info = jnp.iinfo(f.dtype)
     for name, v in (("val_fill", val_fill), ("val_erode", val_erode)):
+        if is_concrete(v) and (np.ndim(v) != 0 or not np.isfinite(np.asarray(v, float)) or float(v) != int(v)):
+            raise ValueError(f"{name} must be an integer scalar, got {v!r}")
         if is_concrete(v) and not (info.min <= int(v) <= info.max):
             raise ValueError(f"{name} = {v} does not fit the frame's dtype {f.dtype}")
     return _erode_frame_jit(f, jnp.asarray(val_fill, f.dtype), jnp.asarray(val_erode, f.dtype), _border(border))
 
 
-def scallops(shape, centers, radii, border: str = "closed", method: str = "midpoint") -> jax.Array:
-    """The envelope of a union of filled circles: :func:`fill_circles` then :func:`erode4_boundary`."""
-    return erode4_boundary(fill_circles(shape, centers, radii, method), border)
+def scallops(shape, centers, radii, border: str = "closed", method: str = "midpoint",
+             r_max: int | None = None) -> jax.Array:
+    """Furman's boundary generator for circles: :func:`fill_circles`, then one :func:`erode4_boundary` pass.
+
+    Parameters
+    ----------
+    shape : (int, int)
+        ``(H, W)`` of the frame.
+    centers : int[n, 2]
+        ``(x, y)`` of each centre in pixels.
+    radii : int[n]
+        Radii in pixels, ``>= 0``.
+    border : {"closed", "open"}
+        As in :func:`erode4_boundary`.
+    method, r_max
+        As in :func:`fill_circles` (give ``r_max`` under ``jit``).
+
+    Returns
+    -------
+    bool[H, W]
+        The envelope ("scallops") of the union, indexed ``[y, x]``.
+    """
+    return erode4_boundary(fill_circles(shape, centers, radii, method, r_max), border)
 
 
 # --------------------------------------------------------------------------------------------
@@ -268,11 +369,27 @@ def envelope_arcs(centers, radii):
     ordered pair tests, so ``O(n^2)``), the angular intervals of circle ``i`` covered by another disc are merged,
     and what is left is on the envelope. Circles inside another one (or duplicates, of which the first is kept)
     contribute nothing. NumPy, float64.
+
+    Parameters
+    ----------
+    centers : float[n, 2]
+        ``(x, y)`` of the centres.
+    radii : float[n]
+        Radii, ``>= 0``.
+
+    Returns
+    -------
+    arcs : list of (int, float, float)
+        ``(i, t0, t1)`` with ``0 <= t0 < t1``; an arc across angle 0 has ``t1 > 2 pi``.
+    tests : int
+        The number of circle-pair tests made, ``n (n - 1)``.
     """
     c = np.asarray(centers, np.float64).reshape(-1, 2)
     r = np.asarray(radii, np.float64).reshape(-1)
     if len(c) != len(r):
         raise ValueError("centers and radii must have the same length")
+    if not (np.all(np.isfinite(c)) and np.all(np.isfinite(r))):
+        raise ValueError("centers and radii must be finite")
     if r.size and r.min() < 0:
         raise ValueError("radii must be >= 0")
     arcs, tests = [], 0
@@ -319,7 +436,12 @@ def envelope_arcs(centers, radii):
 
 
 def distance_to_envelope(points, centers, radii, arcs=None) -> np.ndarray:
-    """Exact distance from each point ``(x, y)`` to the union's boundary (the arcs of :func:`envelope_arcs`)."""
+    """Exact distance from each point to the union's boundary (the arcs of :func:`envelope_arcs`): ``float64[m]``.
+
+    ``points`` is ``(m, 2)`` as ``(x, y)``, ``centers`` ``(n, 2)``, ``radii`` ``(n,)``, ``arcs`` (optional) the
+    result of :func:`envelope_arcs` for them. The distance to an arc is radial where the point's angle lies on the
+    arc, else the distance to its nearer end point.
+    """
     p = np.asarray(points, np.float64).reshape(-1, 2)
     c = np.asarray(centers, np.float64).reshape(-1, 2)
     r = np.asarray(radii, np.float64).reshape(-1)
@@ -383,19 +505,60 @@ def fill_circle_c(buf, xc, yc, r, value, size=64, fixed=False):
     return outside
 
 
+def erode_c(buf, val_fill=8, val_erode=1, size=64, fixed=False):
+    """Model of ``erode`` of ``scallops8.c``, in place on a flat ``bytearray`` frame of ``size**2`` bytes.
+
+    Three rolling row buffers of ``size + 2`` bytes (a one-pixel border, set to ``val_fill``: the "open" border)
+    hold the original rows ``y - 1``, ``y`` and ``y + 1`` while row ``y`` of the frame is overwritten. A pixel equal
+    to ``val_fill`` becomes ``val_erode`` when ``l + r + t + b == val4``, with ``val4 = (4 * val_fill) mod 256``
+    (an ``unsigned char``; the sum is an ``int``). After the last row the C fills the bottom border with
+    ``size + 2`` bytes *from offset 1*, one past the buffer's end. Returns the number of bytes written outside the
+    row buffers (not written). ``fixed=True`` writes the bottom border from offset 0 and compares every neighbour
+    with ``val_fill``.
+    """
+    n = size + 2
+    outside = 0
+    bufs = [bytearray([val_fill]) * n for _ in range(3)]  # buf0 (top), buf1 (centre), buf2 (bottom)
+
+    def put(b, i, v):
+        nonlocal outside
+        if 0 <= i < n:
+            b[i] = v
+        else:
+            outside += 1
+
+    val4 = (4 * val_fill) & 0xFF
+    bufs[2][1 : size + 1] = buf[0:size]  # the first row
+    for k in range(size):
+        bufs = [bufs[1], bufs[2], bufs[0]]  # roll the pointers: the old top buffer receives the next row
+        top, cen, bot = bufs
+        if k == size - 1:  # below the frame: the border row
+            for j in range(n):
+                put(bot, j if fixed else j + 1, val_fill)
+        else:
+            bot[1 : size + 1] = buf[(k + 1) * size : (k + 2) * size]
+        for j in range(size):
+            if cen[j + 1] != val_fill:
+                continue
+            l, r, t, b = cen[j], cen[j + 2], top[j + 1], bot[j + 1]
+            if fixed:
+                hit = l == r == t == b == val_fill
+            else:
+                hit = l + r + t + b == val4
+            if hit:
+                buf[k * size + j] = val_erode
+    return outside
+
+
 def scallops_c(circles, val_fill=8, val_erode=1, size=64, fixed=False):
-    """Model of ``scallops8.c``'s ``main``: fill the circles ``(xc, yc, r)``, then ``erode``.
+    """Model of ``scallops8.c``'s ``main``: fill the circles ``(xc, yc, r)`` (:func:`fill_circle_c`), then erode in
+    place (:func:`erode_c`).
 
     Returns ``(filled, eroded, info)``: two ``uint8[size, size]`` frames (``[y, x]``) and a dict with
-    ``skipped`` (circles totally outside the frame, not drawn: bounding box test), ``fill_overflow`` (bytes a span
-    would write outside the frame buffer) and ``erode_overflow`` (bytes written past the 66-byte row buffer: 1 in
-    the C, whose bottom-border fill writes 64 + 2 bytes from offset 1).
-
-    The C's ``erode`` keeps three rolling row buffers of ``size + 2`` bytes whose border is the fill value (the
-    "open" border), and turns a pixel equal to ``val_fill`` into ``val_erode`` when ``l + r + t + b == val4``, with
-    ``val4 = 4 * val_fill`` stored in an ``unsigned char`` (so ``(4 * val_fill) mod 256``; the sum itself is an
-    ``int``). ``fixed=True`` clips spans correctly, compares each neighbour with ``val_fill`` and keeps the row
-    buffers in bounds.
+    ``skipped`` (circles totally outside the frame, not drawn: the C's bounding-box test), ``fill_overflow`` (bytes
+    a span would write outside the frame buffer) and ``erode_overflow`` (bytes written past a row buffer of
+    ``erode``: 1 in the C). ``fixed=True`` repairs all three defects (x clipping, the border row, ``val4``).
+    Values must be bytes (``0 .. 255``), as in the C.
     """
     buf = bytearray(size * size)
     info = {"skipped": [], "fill_overflow": 0, "erode_overflow": 0}
@@ -405,15 +568,6 @@ def scallops_c(circles, val_fill=8, val_erode=1, size=64, fixed=False):
             continue
         info["fill_overflow"] += fill_circle_c(buf, xc, yc, r, val_fill, size, fixed)
     filled = np.frombuffer(bytes(buf), np.uint8).reshape(size, size).copy()
-    pad = np.full((size + 2, size + 2), val_fill, np.int64)
-    pad[1:-1, 1:-1] = filled
-    l, rr, t, b = pad[1:-1, :-2], pad[1:-1, 2:], pad[:-2, 1:-1], pad[2:, 1:-1]
-    if fixed:
-        erode = (filled == val_fill) & (l == val_fill) & (rr == val_fill) & (t == val_fill) & (b == val_fill)
-    else:
-        val4 = (4 * val_fill) & 0xFF  # unsigned char
-        erode = (filled == val_fill) & (l + rr + t + b == val4)
-        # the bottom border: memset(row + 1, val_fill, size + 2) on a size + 2 byte buffer
-        info["erode_overflow"] = max(0, 1 + (size + 2) - (size + 2))
-    eroded = np.where(erode, val_erode, filled).astype(np.uint8)
+    info["erode_overflow"] = erode_c(buf, val_fill, val_erode, size, fixed)
+    eroded = np.frombuffer(bytes(buf), np.uint8).reshape(size, size).copy()
     return filled, eroded, info

@@ -169,8 +169,26 @@ def test_book_input_reproduces_the_x_clipping_bug_and_ours_fixes_it():
 
 def test_erode_overflows_its_row_buffer_by_one_byte():
     _, _, info = sc.scallops_c(BOOK_CIRCLES, 8, 1)
-    assert info["erode_overflow"] == 1
+    assert info["erode_overflow"] == 1  # counted by the row-buffer model, on the last row only
     assert sc.scallops_c(BOOK_CIRCLES, 8, 1, fixed=True)[2]["erode_overflow"] == 0
+    assert sc.erode_c(bytearray(16 * 16), 8, 1, size=16) == 1  # whatever the frame holds
+
+
+def test_in_place_three_buffer_erosion_equals_the_vectorised_one():
+    """The row-buffer model of the C's erode (fixed) against erode_frame, on multi-colour frames; unfixed, against
+    the sum rule l + r + t + b == (4 v) mod 256 computed directly."""
+    rng = np.random.default_rng(8)
+    for v in (8, 64, 200):
+        frame = np.where(rng.random((16, 16)) < 0.8, v, rng.choice([0, 3, v + 5 & 0xFF], (16, 16))).astype(np.uint8)
+        buf = bytearray(frame.tobytes())
+        assert sc.erode_c(buf, v, 1, size=16, fixed=True) == 0
+        ours = np.asarray(sc.erode_frame(frame, v, 1))
+        assert np.array_equal(np.frombuffer(bytes(buf), np.uint8).reshape(16, 16), ours)
+        buf = bytearray(frame.tobytes())
+        sc.erode_c(buf, v, 1, size=16)
+        p = np.pad(frame.astype(int), 1, constant_values=v)
+        rule = (frame == v) & (p[1:-1, :-2] + p[1:-1, 2:] + p[:-2, 1:-1] + p[2:, 1:-1] == (4 * v) & 0xFF)
+        assert np.array_equal(np.frombuffer(bytes(buf), np.uint8).reshape(16, 16), np.where(rule, 1, frame))
 
 
 def test_val4_wraps_for_fill_values_of_64_and_more():
@@ -184,6 +202,10 @@ def test_val4_wraps_for_fill_values_of_64_and_more():
             assert interior == 0  # (4 v) mod 256 != 4 v: nothing erodes, 349 "boundary" pixels
         ours = np.asarray(sc.erode_frame(f, v, 1))
         assert (ours == 1).sum() == (np.asarray(sc.erode4_boundary(f == v, "open")) == 0)[f == v].sum() > 250
+    # for v = 64, 128, 192, val4 == 0: an isolated pixel (all four neighbours background) *is* eroded
+    for v in (64, 128, 192):
+        assert sc.scallops_c([(20, 20, 0)], v, 1)[1][20, 20] == 1
+    assert sc.scallops_c([(20, 20, 0)], 63, 1)[1][20, 20] == 63
     # the sum test is fooled by other colours: 16 + 0 + 8 + 8 == 4 * 8
     frame = np.zeros((3, 3), np.uint8)
     frame[1, 1] = frame[1, 2] = frame[2, 1] = 8
@@ -224,6 +246,29 @@ def test_bad_inputs_raise():
         jax.jit(lambda r: sc.fill_circles((8, 8), [[1, 1]], r))(jnp.asarray([2]))
     with pytest.raises(ValueError, match="radii must be >= 0"):
         sc.envelope_arcs([[0, 0]], [-2])
+    with pytest.raises(ValueError, match="finite"):
+        sc.envelope_arcs([[np.nan, 0]], [2])
+    with pytest.raises(ValueError, match="shape"):
+        sc.fill_circles((8.5, 8), [[1, 1]], [1])
+    for bad in (np.nan, np.inf):
+        with pytest.raises(ValueError, match="finite"):
+            sc.fill_circles((8, 8), [[1.0, 1.0]], [bad], method="disk")
+        with pytest.raises(ValueError, match="finite"):
+            sc.fill_circles((8, 8), [[bad, 1.0]], [2.0], method="disk")
+    for r, r_max in ((-3, 4), (10, 4), (2.5, 4)):
+        with pytest.raises(ValueError, match="r "):
+            sc.midpoint_half_widths(r, r_max)
+    with pytest.raises(ValueError, match="r_max"):
+        sc.midpoint_half_widths(3, -1)
+    with pytest.raises(ValueError, match="integer"):
+        sc.erode_frame(np.zeros((4, 4), np.uint8), 1.7, 0)
+    # documented behaviour under jit: negative radii fill nothing, the disk method needs no r_max
+    g = jax.jit(lambda c, r: sc.fill_circles((8, 8), c, r, r_max=4))
+    assert not np.asarray(g(jnp.asarray([[3, 3]]), jnp.asarray([-2]))).any()
+    h = jax.jit(lambda c, r: sc.fill_circles((8, 8), c, r, method="disk"))
+    assert np.asarray(h(jnp.asarray([[3.0, 3.0]]), jnp.asarray([1.0]))).sum() == 5
+    assert not np.asarray(h(jnp.asarray([[np.nan, 3.0]]), jnp.asarray([1.0]))).any()
+    assert np.asarray(jax.jit(lambda r: sc.midpoint_half_widths(r, 4))(-3)).tolist() == [-1] * 5
 
 
 def test_pair_tests_grow_quadratically_and_raster_work_linearly():
@@ -232,10 +277,28 @@ def test_pair_tests_grow_quadratically_and_raster_work_linearly():
         c = rng.integers(0, 128, (n, 2))
         r = rng.integers(3, 12, n)
         assert sc.envelope_arcs(c, r)[1] == n * (n - 1)
-    # the raster work: the pixels written are the sum of the circles' areas, additive over circles
+    # the raster work: count every byte the span fill (the fixed model of fill_circle) writes. Overlapping
+    # circles are written again (no "already filled" test), so the count is the sum of the circles' own
+    # counts, between their total area and area + 2 (2r + 1), whatever the union's area.
+
+    class Counting(bytearray):
+        writes = 0
+
+        def __setitem__(self, i, v):
+            self.writes += 1
+            super().__setitem__(i, v)
+
     hw = np.asarray(jax.vmap(lambda k: sc.midpoint_half_widths(k, 16))(jnp.arange(17)))
-    spans = np.array([(2 * hw[k, 0] + 1) + 2 * np.sum(2 * hw[k, 1 : k + 1] + 1) for k in range(17)])
+    area = np.array([(2 * hw[k, 0] + 1) + 2 * np.sum(2 * hw[k, 1 : k + 1] + 1) for k in range(17)])
     for k in (0, 3, 7, 16):
-        assert spans[k] == np.asarray(sc.fill_circles((40, 40), [[20, 20]], [k])).sum()
-    r = rng.integers(3, 12, 40)
-    assert spans[r[:20]].sum() + spans[r[20:]].sum() == spans[r].sum()  # linear in the number of circles
+        assert area[k] == np.asarray(sc.fill_circles((40, 40), [[20, 20]], [k])).sum()
+    for same_centre in (False, True):
+        r = rng.integers(3, 17, 30)
+        c = np.full((30, 2), 48) if same_centre else rng.integers(16, 80, (30, 2))
+        buf = Counting(96 * 96)
+        for (x, y), k in zip(c, r):
+            sc.fill_circle_c(buf, int(x), int(y), int(k), 1, 96, fixed=True)
+        assert area[r].sum() <= buf.writes <= area[r].sum() + 2 * np.sum(2 * r + 1)
+        union = sum(1 for b in buf if b)
+        assert union == np.asarray(sc.fill_circles((96, 96), c, r)).sum()
+    assert buf.writes > 10 * union  # 30 concentric circles: the work is the total area, not the union's
