@@ -50,12 +50,35 @@ def _triangles(verts, faces):
     return t[np.lexsort(t.T[::-1])]
 
 
-def run(size: str = "full"):
-    from skimage.measure import marching_cubes
-    from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray, vtk_to_numpy
+def vtk_grid_clustering(v, f):
+    """VTK's ``vtkQuadricClustering`` set up as Compact Cubes: unit bins centred on the grid points, each cluster
+    represented by one of its own input vertices (rounding a representative gives its bin). Call ``Update()``.
+
+    Bare ``vtkmodules``, not pyvista: importing pyvista costs more CPU than the whole comparison.
+    """
+    from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray
     from vtkmodules.vtkCommonCore import vtkPoints
     from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkPolyData
     from vtkmodules.vtkFiltersCore import vtkQuadricClustering
+
+    poly, points, cells = vtkPolyData(), vtkPoints(), vtkCellArray()
+    points.SetData(numpy_to_vtk(np.ascontiguousarray(v, np.float64), deep=True))
+    cells.SetData(numpy_to_vtkIdTypeArray(np.arange(0, 3 * len(f) + 1, 3), deep=True),
+                  numpy_to_vtkIdTypeArray(np.ascontiguousarray(np.reshape(f, -1), np.int64), deep=True))
+    poly.SetPoints(points)
+    poly.SetPolys(cells)
+    qc = vtkQuadricClustering()
+    qc.SetInputData(poly)
+    qc.SetAutoAdjustNumberOfDivisions(False)
+    qc.SetDivisionOrigin(-0.5, -0.5, -0.5)
+    qc.SetDivisionSpacing(1.0, 1.0, 1.0)
+    qc.SetUseInputPoints(True)
+    return qc
+
+
+def run(size: str = "full"):
+    from skimage.measure import marching_cubes
+    from vtkmodules.util.numpy_support import vtk_to_numpy
 
     import jax.numpy as jnp
 
@@ -68,18 +91,7 @@ def run(size: str = "full"):
     fp[: len(f)] = f
     vp, fp, nv = jnp.asarray(vp), jnp.asarray(fp), jnp.int32(len(v))
 
-    poly, points, cells = vtkPolyData(), vtkPoints(), vtkCellArray()
-    points.SetData(numpy_to_vtk(np.ascontiguousarray(v, np.float64), deep=True))
-    cells.SetData(numpy_to_vtkIdTypeArray(np.arange(0, 3 * len(f) + 1, 3), deep=True),
-                  numpy_to_vtkIdTypeArray(np.ascontiguousarray(f.reshape(-1), np.int64), deep=True))
-    poly.SetPoints(points)
-    poly.SetPolys(cells)
-    qc = vtkQuadricClustering()
-    qc.SetInputData(poly)
-    qc.SetAutoAdjustNumberOfDivisions(False)
-    qc.SetDivisionOrigin(-0.5, -0.5, -0.5)
-    qc.SetDivisionSpacing(1.0, 1.0, 1.0)
-    qc.SetUseInputPoints(True)
+    qc = vtk_grid_clustering(v, f)
 
     def peer():
         qc.Modified()

@@ -417,25 +417,12 @@ def test_the_marching_cubes_reference_is_spelled_lorensen():
 def test_topology_equals_vtk_vertex_clustering_on_the_dual_grid():
     # Compact Cubes is vertex clustering in unit bins centred on the grid points: VTK's vtkQuadricClustering with
     # those bins (an independent implementation, after Rossignac-Borrel and Lindstrom) must give the same triangles
-    # (bare vtkmodules, not pyvista: importing pyvista costs more CPU than the whole test)
-    from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray, vtk_to_numpy
-    from vtkmodules.vtkCommonCore import vtkPoints
-    from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkPolyData
-    from vtkmodules.vtkFiltersCore import vtkQuadricClustering
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    from benchmarks.bench_compact import vtk_grid_clustering
 
     v, fa, cv, cf = meshes("gyroid")
-    poly, points, cells = vtkPolyData(), vtkPoints(), vtkCellArray()
-    points.SetData(numpy_to_vtk(np.ascontiguousarray(v, np.float64), deep=True))
-    cells.SetData(numpy_to_vtkIdTypeArray(np.arange(0, 3 * len(fa) + 1, 3), deep=True),
-                  numpy_to_vtkIdTypeArray(np.ascontiguousarray(fa.reshape(-1), np.int64), deep=True))
-    poly.SetPoints(points)
-    poly.SetPolys(cells)
-    qc = vtkQuadricClustering()
-    qc.SetInputData(poly)
-    qc.SetAutoAdjustNumberOfDivisions(False)
-    qc.SetDivisionOrigin(-0.5, -0.5, -0.5)
-    qc.SetDivisionSpacing(1.0, 1.0, 1.0)
-    qc.SetUseInputPoints(True)  # each cluster is represented by one of its own vertices: rounding gives its bin
+    qc = vtk_grid_clustering(v, fa)
     qc.Update()
     out = qc.GetOutput()
     pts = vtk_to_numpy(out.GetPoints().GetData())
