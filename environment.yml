@@ -31,6 +31,7 @@ dependencies:
       - axe-playwright-python>=0.1.8,<0.2
       - pillow>=10,<14
       - opencv-python-headless>=4.9,<5
+      - mpmath>=1.3,<2
       - nbgrader>=0.9,<0.10
       - python-dateutil>=2.8,<5
       - -e .
