@@ -19,6 +19,11 @@ parts:
           - file: book/part1_image/i_7_bitmap_compositing
           - file: book/part1_image/i_8_depth_of_field
           - file: book/part1_image/i_9_boundary_generator
+  - caption: "Part II: Numerical and programming techniques"
+    chapters:
+      - file: book/part2_numerical/index
+        sections:
+          - file: book/part2_numerical/ii_2_memory_allocator
   - caption: "Part III: Modeling and transformations"
     chapters:
       - file: book/part3_modeling/index
