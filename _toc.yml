@@ -23,6 +23,7 @@ parts:
     chapters:
       - file: book/part2_numerical/index
         sections:
+          - file: book/part2_numerical/ii_1_fast_square_root
           - file: book/part2_numerical/ii_2_memory_allocator
   - caption: "Part III: Modeling and transformations"
     chapters:
