@@ -25,6 +25,8 @@ parts:
         sections:
           - file: book/part2_numerical/ii_1_fast_square_root
           - file: book/part2_numerical/ii_2_memory_allocator
+          - file: book/part2_numerical/ii_5_cyclic_sequences
+          - file: book/part2_numerical/ii_6_pixel_selection
   - caption: "Part III: Modeling and transformations"
     chapters:
       - file: book/part3_modeling/index
