@@ -27,6 +27,7 @@ parts:
           - file: book/part2_numerical/ii_2_memory_allocator
           - file: book/part2_numerical/ii_5_cyclic_sequences
           - file: book/part2_numerical/ii_6_pixel_selection
+          - file: book/part2_numerical/ii_7_nonuniform_warping
   - caption: "Part III: Modeling and transformations"
     chapters:
       - file: book/part3_modeling/index
