@@ -25,6 +25,7 @@ parts:
         sections:
           - file: book/part2_numerical/ii_1_fast_square_root
           - file: book/part2_numerical/ii_2_memory_allocator
+          - file: book/part2_numerical/ii_3_rolling_ball
           - file: book/part2_numerical/ii_5_cyclic_sequences
           - file: book/part2_numerical/ii_6_pixel_selection
           - file: book/part2_numerical/ii_7_nonuniform_warping
