@@ -20,6 +20,7 @@ claims:
     claim: A pool can be freed (all its memory returned with free()) or reset (nothing freed, the high-water mark rewound), after which its memory is reused without being allocated again.
     status: confirmed
     tests:
+      - tests/numerical/test_arena.py::test_a_reset_pool_holds_the_largest_demand_in_whole_blocks
       - tests/numerical/test_arena.py::test_after_a_reset_the_same_requests_get_the_same_places_and_no_new_blocks
       - tests/numerical/test_arena.py::test_defect_1_free_pool_reads_freed_headers_and_ours_does_not
     section: Two pools in a ray tracer
@@ -45,6 +46,7 @@ claims:
     claim: Data is likely to have greater locality.
     status: confirmed
     tests:
+      - tests/numerical/test_arena.py::test_pool_invariants_on_random_operation_sequences
       - tests/numerical/test_arena.py::test_particle_emission_under_scan_equals_a_python_list
       - tests/numerical/test_arena.py::test_defect_3_an_exact_fit_is_rejected_by_the_c_and_accepted_by_ours
     section: The maths
@@ -78,6 +80,7 @@ claims:
     claim: Individual structures cannot be freed, which may increase the program's residency.
     status: confirmed
     tests:
+      - tests/numerical/test_arena.py::test_a_reset_pool_holds_the_largest_demand_in_whole_blocks
       - tests/numerical/test_arena.py::test_pool_invariants_on_random_operation_sequences
     section: Two pools in a ray tracer
   - id: ii-2-ran-faster
@@ -85,7 +88,7 @@ claims:
     source: gem
     claim: With the package the ray tracer ran faster, though not spectacularly, because it spends most of its time computing intersections.
     status: not-checkable
-    why: Hill's ray tracer and the 1991 malloc it was compared with are not available, and timings are never test assertions. The chapter measures the same trade today in Python, NumPy and JAX (section "The gem's claims, checked") and the benchmark bench_arena times the JAX arena against NumPy.
+    why: Hill's ray tracer and the 1991 malloc it was compared with are not available, and timings are never test assertions. The chapter measures the same trade today in Python, NumPy, JAX and (where a C compiler is installed) C, malloc/free against a bump pointer (section "The gem's claims, checked") and the benchmark bench_arena times the JAX arena against NumPy.
     section: The gem's claims, checked
   - id: ii-2-code-free-pool
     page: 50

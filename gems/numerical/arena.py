@@ -70,8 +70,16 @@ OVERFLOW = 1  #: status bit: a request did not fit and was refused
 INVALID = 2  #: status bit: a traced argument was invalid, or a release went above the top; nothing changed
 
 
+_I32_MAX = int(np.iinfo(np.int32).max)
+
+
 def round_up(x, align):
-    """The smallest multiple of ``align`` that is ``>= x`` (integers; ``align >= 1``, any value, not only powers of two)."""
+    """The smallest multiple of ``align`` that is ``>= x`` (Python integers; ``align >= 1``, any value, not only powers of two).
+
+    Exact for Python integers. (The JAX :func:`alloc` does not use it: in int32, ``x + align - 1`` can wrap.)
+    """
+    if isinstance(align, (int, np.integer)) and align < 1:
+        raise ValueError(f"align must be >= 1, got {align}")
     return (x + align - 1) // align * align
 
 
@@ -302,7 +310,7 @@ class BlockPool:
 
     @property
     def in_use(self) -> int:
-        """Bytes up to the high-water mark: the full earlier blocks and the current block's ``top``."""
+        """Bytes below the high-water marks: the ``top`` of every block up to the current one, summed (the unused tails of earlier blocks are not counted)."""
         if not self.blocks:
             return 0
         return sum(b.top for b in self.blocks[: self.current]) + self.blocks[self.current].top
@@ -342,7 +350,7 @@ def create(capacity: int, row_shape=(), dtype=jnp.float32, fill=0) -> Arena:
     Parameters
     ----------
     capacity : int
-        Number of rows, ``>= 1`` (static).
+        Number of rows, ``1 <= capacity < 2**31 - 1`` (static; ``top`` is an int32).
     row_shape : tuple of int
         Shape of one row (``()`` for scalars, ``(3,)`` for points).
     dtype : dtype
@@ -353,12 +361,17 @@ def create(capacity: int, row_shape=(), dtype=jnp.float32, fill=0) -> Arena:
     Raises
     ------
     ValueError
-        If ``capacity`` is not an integer ``>= 1`` or ``row_shape`` has a negative entry.
+        If ``capacity`` is not an integer in ``[1, 2**31 - 1)`` or ``row_shape`` has a negative entry.
     """
     _check_count(capacity, "capacity")
-    if capacity < 1:
-        raise ValueError(f"capacity must be >= 1, got {capacity}")
-    row_shape = tuple(row_shape)
+    if not 1 <= capacity < _I32_MAX:
+        raise ValueError(f"capacity must be >= 1 and < 2**31 - 1 (an int32 top), got {capacity}")
+    if isinstance(row_shape, (int, np.integer)):
+        row_shape = (row_shape,)
+    try:
+        row_shape = tuple(row_shape)
+    except TypeError:
+        raise ValueError(f"row_shape must be a tuple of integers >= 0, got {row_shape!r}") from None
     if any((not isinstance(s, (int, np.integer))) or s < 0 for s in row_shape):
         raise ValueError(f"row_shape must be a tuple of integers >= 0, got {row_shape}")
     return Arena(jnp.full((capacity, *row_shape), fill, dtype), jnp.int32(0), jnp.int32(0))
@@ -371,9 +384,31 @@ def _concrete_check(n, name, lo=0):
             raise ValueError(f"{name} must be an integer scalar, got {n!r}")
         if int(arr) < lo:
             raise ValueError(f"{name} must be >= {lo}, got {int(arr)}")
+        if int(arr) > _I32_MAX:
+            raise ValueError(f"{name} must fit in int32 (at most {_I32_MAX}), got {int(arr)}")
     else:
         if jnp.shape(n) != () or not jnp.issubdtype(jnp.asarray(n).dtype, jnp.integer):
             raise ValueError(f"{name} must be an integer scalar under jit, got {jnp.asarray(n).dtype}{jnp.shape(n)}")
+
+
+def _i32(x):
+    """An integer scalar as int32, saturating at the ends of the int32 range instead of wrapping.
+
+    Concrete values were range-checked already; this matters for traced int64 (x64) and unsigned values, where a
+    plain ``astype`` would turn ``2**32 + 3`` into 3. Saturated values are refused by the callers' own tests
+    (a size or count of ``2**31 - 1`` never fits, a mark of ``2**31 - 1`` lies above every top).
+    """
+    if not isinstance(x, jax.Array) and isinstance(x, (int, np.integer)):
+        return jnp.int32(int(x))  # concrete and already checked to lie in the int32 range
+    x = jnp.asarray(x)
+    if x.dtype == jnp.int32:
+        return x
+    info = jnp.iinfo(x.dtype)
+    if info.max > _I32_MAX:
+        x = jnp.minimum(x, jnp.asarray(_I32_MAX, x.dtype))
+    if info.min < -_I32_MAX - 1:
+        x = jnp.maximum(x, jnp.asarray(-_I32_MAX - 1, x.dtype))
+    return x.astype(jnp.int32)
 
 
 def alloc(arena: Arena, n, align=1):
@@ -397,16 +432,21 @@ def alloc(arena: Arena, n, align=1):
 
     Notes
     -----
-    Concrete ``n < 0`` or ``align < 1`` raise ``ValueError``; traced, they set :data:`INVALID` and the
-    request is refused (offset ``-1``). Runs in O(1): only ``top`` and ``status`` change, not ``buf``.
+    Concrete ``n < 0``, ``align < 1`` or values beyond int32 raise ``ValueError``; traced, negative values
+    set :data:`INVALID` and the request is refused (offset ``-1``), and wider integers (int64 under x64,
+    unsigned) saturate rather than wrap, so a size beyond int32 is refused with :data:`OVERFLOW`. The fit
+    test is written so that no intermediate can overflow int32, whatever ``align``. Runs in O(1): only
+    ``top`` and ``status`` change, not ``buf``.
     """
     _concrete_check(n, "n", 0)
     _concrete_check(align, "align", 1)
-    n, align = jnp.asarray(n, jnp.int32), jnp.asarray(align, jnp.int32)
+    n, align = _i32(n), _i32(align)
     bad = (n < 0) | (align < 1)
     safe_align = jnp.maximum(align, 1)
-    start = round_up(arena.top, safe_align)
-    room = (start <= arena.capacity) & (n <= arena.capacity - start)  # no int32 overflow in start + n
+    pad = (safe_align - arena.top % safe_align) % safe_align  # start = top + pad = round_up(top, align)
+    free = arena.capacity - arena.top
+    room = (pad <= free) & (n <= free - pad)  # never forms top + align - 1 or start + n: no int32 wrap
+    start = arena.top + pad
     ok = room & ~bad
     status = arena.status | jnp.where(bad, INVALID, 0) | jnp.where(~bad & ~room, OVERFLOW, 0)
     top = jnp.where(ok, start + n, arena.top)
@@ -437,7 +477,8 @@ def push(arena: Arena, rows, count=None, align=1):
     -----
     The write is a scatter with ``mode="drop"`` whose indices point past the buffer for the rows not kept,
     so a refused or partial push never overwrites live rows (``lax.dynamic_update_slice`` would clamp its
-    start index and overwrite them). A traced ``count`` outside ``[0, k]`` sets :data:`INVALID`.
+    start index and overwrite them). A traced ``count`` outside ``[0, k]`` sets :data:`INVALID` (a wider
+    integer saturates first, it never wraps into range); a concrete one raises ``ValueError``.
     """
     rows = jnp.asarray(rows, arena.buf.dtype)
     if rows.ndim != arena.buf.ndim or rows.shape[1:] != arena.buf.shape[1:]:
@@ -448,7 +489,7 @@ def push(arena: Arena, rows, count=None, align=1):
     _concrete_check(count, "count", 0)
     if is_concrete(count) and int(count) > k:
         raise ValueError(f"count must be <= {k} (the number of rows given), got {int(count)}")
-    count = jnp.asarray(count, jnp.int32)
+    count = _i32(count)
     too_many = count > k
     arena, offset = alloc(arena, jnp.where(too_many, -1, count), align)
     i = jnp.arange(k, dtype=jnp.int32)
@@ -470,11 +511,14 @@ def release(arena: Arena, m) -> Arena:
     """Forget the rows allocated since ``mark(arena) == m``: ``top = m``.
 
     A mark above the current top (a stale mark, from before a reset) or below 0 sets :data:`INVALID` and
-    changes nothing; a concrete negative ``m`` raises ``ValueError``. Marks are integers used in LIFO order:
-    a stale mark that lies below the top cannot be told from a valid one (the same rule as :class:`Bump`).
+    changes nothing; a concrete negative ``m`` or one beyond int32 raises ``ValueError`` (traced, a wider integer
+    saturates and is refused as above the top). Marks are integers used in LIFO order: a stale mark that lies
+    below the top cannot be told from a valid one (the same rule as :class:`Bump`; :class:`BlockPool` tells
+    them apart). A generation counter would not cure it without also refusing valid nested marks; an exact
+    test needs a stack of the marks.
     """
     _concrete_check(m, "m", 0)
-    m = jnp.asarray(m, jnp.int32)
+    m = _i32(m)
     ok = (m >= 0) & (m <= arena.top)
     return arena._replace(top=jnp.where(ok, m, arena.top), status=arena.status | jnp.where(ok, 0, INVALID).astype(jnp.int32))
 

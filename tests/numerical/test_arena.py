@@ -168,9 +168,10 @@ static Block *new_block(size_t size) {
     Block *b = malloc(sizeof *b);
     b->start = b->free = malloc(size); b->end = b->start + size; b->next = NULL; return b;
 }
-int main(void) {
+int main(int argc, char **argv) {
     Block *first = new_block(1024), *cur = first;
-    for (int i = 0; i < 5; i++) {           /* three blocks' worth of 600-byte requests */
+    int requests = atoi(argv[1]);
+    for (int i = 0; i < requests; i++) {    /* 600-byte requests: one block each */
         if (cur->free + 600 > cur->end) { cur->next = new_block(1024); cur = cur->next; }
         cur->free += 600;
     }
@@ -199,18 +200,20 @@ def test_defect_1_addresssanitizer_sees_the_use_after_free(tmp_path):
         build = subprocess.run(["cc", "-O0", "-g", "-fsanitize=address", *flags, str(src), "-o", str(exe)], capture_output=True, text=True)
         if build.returncode != 0:
             pytest.skip(f"AddressSanitizer unavailable: {build.stderr[:200]}")
-        results[name] = subprocess.run([str(exe)], capture_output=True, text=True, env={"ASAN_OPTIONS": "detect_leaks=1"})
+        results[name] = subprocess.run([str(exe), "5"], capture_output=True, text=True, env={"ASAN_OPTIONS": "detect_leaks=1"})
     assert results["book"].returncode != 0 and "heap-use-after-free" in results["book"].stderr
     assert results["fixed"].returncode == 0 and "AddressSanitizer" not in results["fixed"].stderr
     assert results["fixed"].stdout.strip() == "freed"
     libc, version = platform.libc_ver()
     if libc == "glibc" and tuple(map(int, version.split(".")[:2])) >= (2, 32):
         # glibc keeps its free-list link in the first word of a freed chunk (where `next` lives), scrambled by
-        # safe-linking since 2.32: without a sanitizer the book's loop follows that value and crashes
+        # safe-linking since 2.32: without a sanitizer the book's loop follows that value and crashes, for a
+        # pool of one block as for five
         native = tmp_path / "native"
         subprocess.run(["cc", "-O0", str(src), "-o", str(native)], check=True)
-        run = subprocess.run([str(native)], capture_output=True, text=True)
-        assert run.returncode != 0 and "freed" not in run.stdout
+        for requests in ("1", "5"):
+            run = subprocess.run([str(native), requests], capture_output=True, text=True)
+            assert run.returncode != 0 and "freed" not in run.stdout, requests
 
 
 def test_defect_2_a_request_larger_than_a_block():
@@ -319,8 +322,11 @@ def test_pool_invariants_on_random_operation_sequences(ops):
             eff = pool.align if align is None else align
             assert a.offset % eff == 0 and a.offset + n <= 1024 and a.size == n
             if a.block != before[0] and pool.blocks and before[1] > 0:
-                # moved on: the block left behind could not hold the request (waste < request + alignment)
-                assert 1024 - before[1] < n + eff
+                # moved on: the block left behind could not hold the request (tail < request + alignment - 1)
+                assert 1024 - before[1] < n + eff - 1
+            elif a.block == before[0] and pool.blocks:
+                # locality: in the same block, the allocation starts at the first aligned byte after the last one
+                assert a.offset == ar.round_up(before[1], eff)
             pool.view(a)[:] = bytes([step % 251 + 1]) * n
             live.append((a, step % 251 + 1))
         elif op[0] == "reset":
@@ -359,6 +365,26 @@ def test_after_a_reset_the_same_requests_get_the_same_places_and_no_new_blocks(s
             pool.view(old)
         assert [(a.block, a.offset) for a in map(pool.alloc, sizes)] == first
     assert len(pool.blocks) <= blocks + 1
+
+
+@SETTINGS
+@given(hs.lists(_alloc_sizes(), min_size=1, max_size=6))
+def test_a_reset_pool_holds_the_largest_demand_in_whole_blocks(epochs):
+    # the residency the gem trades for speed: after epochs separated by resets, a pool holds exactly as many blocks
+    # as the most demanding epoch needed on its own; no epoch costs a malloc once a larger one has been served
+    pool, alone = ar.BlockPool(block_size=1024), []
+    for sizes in epochs:
+        fresh = ar.BlockPool(block_size=1024)
+        for n in sizes:
+            fresh.alloc(n)
+        alone.append(len(fresh.blocks))
+        held = len(pool.blocks)
+        for n in sizes:
+            pool.alloc(n)
+        assert len(pool.blocks) == max(held, alone[-1]), "blocks a reset left behind are reused before malloc"
+        assert pool.reserved >= pool.in_use
+        pool.reset()
+    assert len(pool.blocks) == max(alone) and pool.reserved == 1024 * max(alone)
 
 
 def test_pool_edge_cases_and_bad_input():
@@ -593,9 +619,13 @@ def test_mark_release_reset_and_invalid_requests_under_jit():
 
 def test_bad_static_input_raises_outside_jit():
     a = ar.create(8, (3,))
-    for kwargs in ({"capacity": 0}, {"capacity": 2.5}, {"capacity": 4, "row_shape": (-1,)}):
+    for kwargs in ({"capacity": 0}, {"capacity": 2.5}, {"capacity": 4, "row_shape": (-1,)},
+                   {"capacity": 4, "row_shape": 2.0}, {"capacity": 4, "row_shape": (2.0,)}):
         with pytest.raises(ValueError):
             ar.create(**kwargs)
+    assert ar.create(4, 3).buf.shape == (4, 3), "an int row_shape is one dimension"
+    with pytest.raises(ValueError, match="align"):
+        ar.round_up(5, 0)
     with pytest.raises(ValueError, match=">= 0"):
         ar.alloc(a, -1)
     with pytest.raises(ValueError, match="align"):
@@ -633,3 +663,78 @@ def test_vmap_dtypes_and_the_gradient_of_a_push(x64):
     check_grads(f, (jnp.array([0.5, -1.0, 2.0], jnp.float64),), order=1, modes=["fwd", "rev"])
     jac = np.asarray(jax.jacfwd(f)(jnp.ones(3, jnp.float64)))
     np.testing.assert_array_equal(jac, [[0, 0, 0], [0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 0]])
+
+
+I32 = np.iinfo(np.int32)
+
+
+def test_arguments_outside_int32_are_refused_never_wrapped(x64):
+    a = ar.alloc(ar.create(8), 2)[0]
+    # concrete: a clear ValueError, not a wrapped int32 (2**32 + 3 used to allocate 3 rows)
+    for call in (lambda: ar.alloc(a, np.int64(2**32 + 3)), lambda: ar.alloc(a, 2**40),
+                 lambda: ar.alloc(a, 1, np.int64(2**33)), lambda: ar.release(a, np.int64(2**32 + 1)),
+                 lambda: ar.push(a, jnp.ones(4), np.uint64(2**32 + 2))):
+        with pytest.raises(ValueError, match="int32"):
+            call()
+    with pytest.raises(ValueError):
+        ar.create(2**31 - 1)
+    # traced wide or unsigned integers saturate: too big to fit is OVERFLOW, a mark above the top INVALID
+    f = jax.jit(lambda arena, n, al: ar.alloc(arena, n, al))
+    for n, al, expect in [(np.int64(2**32 + 3), np.int64(1), (-1, 2, ar.OVERFLOW)),
+                          (np.uint32(2**31), np.uint32(1), (-1, 2, ar.OVERFLOW)),
+                          (np.int64(1), np.int64(2**40), (-1, 2, ar.OVERFLOW)),
+                          (np.int64(-(2**32) + 3), np.int64(1), (-1, 2, ar.INVALID))]:
+        b, off = f(a, jnp.asarray(n), jnp.asarray(al))
+        assert (int(off), int(b.top), int(b.status)) == expect, (n, al)
+    b = jax.jit(ar.release)(a, jnp.asarray(np.int64(2**32 + 1)))
+    assert (int(b.top), int(b.status)) == (2, ar.INVALID)
+    b, off = jax.jit(lambda c: ar.push(a, jnp.ones(4), c))(jnp.asarray(np.uint32(2**32 - 3)))
+    assert (int(off), int(b.top), int(b.status)) == (-1, 2, ar.INVALID)
+
+
+def test_large_alignments_do_not_overflow_the_round_up():
+    # top + align - 1 used to wrap in int32: align 2**31 - 1 at top 2 gave offset 2, misaligned, and "fitted"
+    tops = np.array([0, 1, 2, 5, 9, 10], np.int32)
+    aligns = np.array([1, 3, 7, 2**30, 2**30 + 1, 2**31 - 2, I32.max], np.int32)
+    tt, aa = (x.ravel() for x in np.meshgrid(tops, aligns, indexing="ij"))
+
+    def one(top, align):
+        b, off = ar.alloc(ar.create(10)._replace(top=top), 1, align)
+        return off, b.top, b.status
+
+    off, top, status = (np.asarray(x) for x in jax.jit(jax.vmap(one))(tt, aa))
+    start = [-(-int(t) // int(al)) * int(al) for t, al in zip(tt, aa)]  # Python integers: exact
+    fits = np.array([s + 1 <= 10 for s in start])
+    np.testing.assert_array_equal(off, np.where(fits, start, -1))
+    np.testing.assert_array_equal(status, np.where(fits, 0, ar.OVERFLOW))
+    np.testing.assert_array_equal(top, np.where(fits, np.array(start) + 1, tt))
+    b, off = ar.alloc(ar.create(10)._replace(top=jnp.int32(2)), 1, I32.max)
+    assert (int(off), int(b.status)) == (-1, ar.OVERFLOW)
+
+
+def test_stale_marks_what_each_side_detects():
+    # documented limitation of the integer marks of Bump and the JAX arena: a stale mark is refused when it lies
+    # above the top, and taken for a valid one when the arena has regrown past it; BlockPool refuses both
+    for regrow in (2, 9):
+        a = ar.alloc(ar.create(16), 6)[0]
+        stale = ar.mark(a)
+        a = ar.alloc(ar.reset(a), regrow)[0]
+        b = ar.release(a, stale)
+        if regrow < 6:
+            assert (int(b.top), int(b.status)) == (regrow, ar.INVALID)
+        else:
+            assert (int(b.top), int(b.status)) == (6, 0), "undetectable with a bare integer mark"
+        bump = ar.Bump(16)
+        bump.alloc(6)
+        m = bump.mark()
+        bump.reset()
+        bump.alloc(regrow)
+        bump.release(m)
+        assert (bump.top, bump.status) == (int(b.top), int(b.status)), "the model agrees"
+        pool = ar.BlockPool(block_size=64, align=1)
+        pool.alloc(6)
+        m = pool.mark()
+        pool.reset()
+        kept = pool.alloc(regrow)
+        pool.release(m)
+        assert pool.status == ar.INVALID and pool.is_live(kept), "the pool's marks catch both"
