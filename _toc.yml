@@ -29,6 +29,8 @@ parts:
           - file: book/part2_numerical/ii_5_cyclic_sequences
           - file: book/part2_numerical/ii_6_pixel_selection
           - file: book/part2_numerical/ii_7_nonuniform_warping
+          - file: book/part2_numerical/ii_8_cross_product_nd
+          - file: book/part2_numerical/ii_9_face_connected_lines
   - caption: "Part III: Modeling and transformations"
     chapters:
       - file: book/part3_modeling/index
