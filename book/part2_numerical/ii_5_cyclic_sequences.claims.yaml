@@ -22,6 +22,22 @@ claims:
     tests:
       - tests/numerical/test_cyclic.py::test_trigger3_columns_of_p68
     section: The idea
+  - id: ii-5-swap-brigade
+    page: 68
+    source: gem
+    claim: "Rotating [a, b, c] by exchanging locations (1, 2) and (2, 3) costs six instructions and three registers; the brigade method needs N + 1 registers and N + 1 assignments (Eq. (3.1))."
+    status: confirmed
+    tests:
+      - tests/numerical/test_cyclic.py::test_xor_swaps_and_the_two_line_code_p68_69
+    section: The idea
+  - id: ii-5-restoring-double-swap
+    page: 69
+    source: gem
+    claim: "Three passes of the two-line xor code act like two passes of the three-line xor swap, the identity in six steps; the two-line code yields the sequence [r1, r1 xor r2, r2]."
+    status: confirmed
+    tests:
+      - tests/numerical/test_cyclic.py::test_xor_swaps_and_the_two_line_code_p68_69
+    section: The idea
   - id: ii-5-xor-cycle3
     page: 69
     source: gem
@@ -74,19 +90,19 @@ claims:
   - id: ii-5-roots-m-2
     page: 71
     source: gem
-    claim: "z = (m ± sqrt(m^2 - 4))/2 represents roots of unity z^N = 1 for N = 1, 2, 3, 4, 6 with m = 2, -2, -1, 0, 1."
-    status: corrected
-    correction: "True of the eigenvalues, but for m = ±2 the unit shear product is a Jordan block ±(I + nilpotent) of infinite order; only m = -1, 0, 1 give periodic register code (the gem's own solution list)."
+    claim: "z = (m ± sqrt(m^2 - 4))/2 represents roots of unity z^N = 1 for N = 1, 2, 3, 4, 6 with m = 2, -2, -1, 0, 1; the matrix solutions of (XY)^N = I are (m, N) = (-1, 3), (0, 4), (1, 6). (A statement about the roots: m = 2 gives z = 1, m = -2 gives z = -1. The gem does not say the shear pair has period 1 or 2, and it has not: for m = ±2 the product is a Jordan block ±(I + nilpotent) of infinite order.)"
+    status: confirmed
     tests:
       - tests/numerical/test_cyclic.py::test_shear_product_trace_det_and_minimal_period
     section: Shears, traces and roots of unity
   - id: ii-5-no-new-n
     page: "71-72"
     source: gem
-    claim: "The solutions N = 3, 4, 6 enumerate the N-gons that tile the plane, and a search of small shear programs found no new N."
+    claim: "The solutions N = 3, 4, 6 enumerate the N-gons that tile the plane, and a search of three-instruction, three-register shear programs with small multipliers found no new N."
     status: confirmed
     tests:
       - tests/numerical/test_cyclic.py::test_crystallographic_restriction_by_enumeration
+      - tests/numerical/test_cyclic.py::test_three_register_shear_programs_find_no_new_period_p71
     section: The crystallographic restriction
   - id: ii-5-hex-6-2
     page: 72
@@ -110,9 +126,10 @@ claims:
     page: 72
     source: gem
     claim: "With a > 0, b > 0 and 2c > a + b the sequence in a is always positive."
-    status: not-checkable
-    why: "The algebraic c-offset form it refers to is lost in the text. Under the reading b := b - a + c (which is Eq. (6.2) for c = -1) it fails, e.g. a = 1, b = 2, c = 2 reaches a = 0; the orbit's centre is (c, 0), so the condition is c > max(|a - c|, |b|, |a - c + b|)."
+    status: corrected
+    correction: "The c-offset form is lost, but the text pins it down: it must be Eq. (6.2) at c = -1, move the hexagon along a, and make a lag b by two steps at c = 0, and a := a + b; b := b - a + c is the only one-constant form that does all three. Register a then runs a, a + b, c + b, 2c - a, 2c - a - b, c - b, so the printed condition is not enough ((a, b, c) = (1, 2, 2) reaches 0, (1, 12, 7) reaches -5). With a, b > 0, a stays positive exactly when 2c > a + b and b < c."
     tests:
+      - tests/numerical/test_cyclic.py::test_offset_hexagon_positivity_condition_p72
       - tests/numerical/test_cyclic.py::test_hex_cycle_matches_python_model_for_offsets_and_starts
     section: "Six values: the hexagon counter"
   - id: ii-5-trigger6-tests
@@ -123,6 +140,14 @@ claims:
     tests:
       - tests/numerical/test_cyclic.py::test_trigger6_states_and_cycle_values
       - tests/numerical/test_cyclic.py::test_every_trigger_pattern_against_modulo_mask
+    section: Triggers
+  - id: ii-5-trigger-convexity
+    page: 72
+    source: gem
+    claim: "2-in-6 and 3-in-6 triggers with non-adjacent phases cannot be made by replacing the equality test with an inequality: the states form a convex polygon, and a half-plane cuts off a run of adjacent vertices."
+    status: confirmed
+    tests:
+      - tests/numerical/test_cyclic.py::test_one_inequality_cuts_only_runs_of_adjacent_states_p72
     section: Triggers
   - id: ii-5-cycle6-table
     page: 70
@@ -215,5 +240,5 @@ claims:
     source: gem
     claim: "The modulus costs about an integer division and the restarting counter a large branch penalty, so the register cycles are faster."
     status: not-checkable
-    why: "A statement about 1990 pipelined CPUs and hand-written inner loops. Under JAX a register machine is a sequential scan and a vectorised i % N is far faster when all values are wanted at once (the timing on this page, informational)."
+    why: "A statement about 1990 pipelined CPUs and hand-written inner loops. Today a remainder by a compile-time constant is compiled to a multiply and a shift, and when all values are wanted at once a vectorised i % N needs no loop at all; the page times the register scan, a scan with i % 6 and the vectorised modulo (informational, machine-dependent)."
     section: Does it still pay?

@@ -19,6 +19,13 @@ tables list them (``a: [v1 v2 ...]``). The states after the first ``n`` steps ar
 * Theory: :func:`matrix_order` (exact integer powers) and :func:`finite_orders` (the crystallographic
   restriction by exhaustive enumeration of small integer 2x2 matrices, vectorised in one call).
 
+Errors and ``jit``: the public functions check their arguments on the host and raise ``ValueError`` for a
+negative or non-integer ``n``, non-integer registers (floats go in as bit patterns), register shapes that do not
+broadcast, a non-integer trace ``m`` or sign, and (for concrete inputs) starts outside a cycle's domain. ``n``,
+``m``, ``sign``, ``N`` and ``pattern`` are static: they must be Python integers / strings even inside ``jax.jit``.
+The registers (and offsets ``c``) may be traced; then the value checks are skipped, and what bad values do is
+said in each docstring (the arithmetic wraps, so it never produces NaN). Every function vmaps over its registers.
+
 References: A. W. Paeth, "Fast generation of cyclic sequences", Graphics Gems III (1992), II.5, pp. 67-76.
 """
 
@@ -30,6 +37,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 from jax import lax
+
+from gems._validate import check_values
 
 __all__ = [
     "orbit",
@@ -58,17 +67,34 @@ def _check_n(n) -> int:
     return int(n)
 
 
+def _check_int(x, name: str) -> int:
+    if isinstance(x, bool) or not isinstance(x, (int, np.integer)):
+        raise ValueError(f"{name} must be a Python int (static), got {x!r}")
+    return int(x)
+
+
 def _int_registers(*regs, dtype=None):
-    """Registers as JAX integer arrays of one dtype (floats are rejected: use their bit pattern)."""
-    arrs = [jnp.asarray(r) if dtype is None else jnp.asarray(r, dtype) for r in regs]
-    for a in arrs:
+    """Registers as JAX integer arrays of one dtype and one (broadcast) shape.
+
+    Floats are rejected (pass their bit pattern); shapes that do not broadcast raise ``ValueError``.
+    """
+    arrs = []
+    for r in regs:
+        a = jnp.asarray(r)
         if not jnp.issubdtype(a.dtype, jnp.integer):
             raise ValueError(
                 f"registers must be integers, got dtype {a.dtype}; pass floats as bit patterns "
                 "(jax.lax.bitcast_convert_type(x, jnp.int32))"
             )
+        arrs.append(a if dtype is None else jnp.asarray(r, dtype))
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in arrs))
+    except ValueError:
+        raise ValueError(
+            f"registers must have one shape (or broadcast to one), got shapes {[tuple(a.shape) for a in arrs]}"
+        ) from None
     dt = jnp.result_type(*arrs)
-    return tuple(a.astype(dt) for a in arrs)
+    return tuple(jnp.broadcast_to(a.astype(dt), shape) for a in arrs)
 
 
 def orbit(step, init, n: int):
@@ -196,9 +222,9 @@ def shear_matrix(m: int, sign: int = 1) -> np.ndarray:
 
     Returns a ``(2, 2)`` int64 NumPy array (exact).
     """
-    if sign not in (1, -1):
+    m = _check_int(m, "m")
+    if isinstance(sign, bool) or sign not in (1, -1):
         raise ValueError(f"sign must be +1 or -1, got {sign!r}")
-    m = int(m)
     return np.array([[sign, 1], [sign * m - 2, m - sign]], dtype=np.int64)
 
 
@@ -225,23 +251,24 @@ def shear_orbit(m: int, sign: int, x0, y0, n: int, c=0):
     sign : +1 or -1
     x0, y0 : integer arrays of one shape (the start; a batch runs in parallel)
     n : int
-    c : int
+    c : int or integer array broadcasting with ``x0``
         An offset added to ``y`` at each step (the gem's hexagon offset, GG III p. 72); it moves the centre of
-        the orbit and keeps the period.
+        the orbit and keeps the period. ``m``, ``sign`` and ``n`` are static; ``x0, y0, c`` may be traced.
 
     Returns
     -------
     array, shape ``(n, *x0.shape, 2)``: the states ``(x, y)``, the start first. Wrapping integer arithmetic.
     """
-    x0, y0 = _int_registers(x0, y0)
-    if sign not in (1, -1):
+    m = _check_int(m, "m")
+    if isinstance(sign, bool) or sign not in (1, -1):
         raise ValueError(f"sign must be +1 or -1, got {sign!r}")
-    return _shear_orbit(x0, y0, jnp.asarray(c, x0.dtype), _check_n(n), int(m), int(sign))
+    x0, y0, c = _int_registers(x0, y0, c)
+    return _shear_orbit(x0, y0, c, _check_n(n), m, int(sign))
 
 
 @partial(jax.jit, static_argnames=("n", "printed"))
 def _quarter_turn(x0, y0, n, printed):
-    s = -1 if printed else 1  # printed: the book's signs, x += y; y -= x; x += y gives the transpose
+    s = -1 if printed else 1  # printed: x -= y; y += x; x -= y, the counter-clockwise turn the book prints
 
     def step(st):
         x, y = st
@@ -285,10 +312,14 @@ def hex_cycle(n: int, a0=1, b0=1, c=-1, dtype=jnp.int32):
     In a wrapping ``dtype`` such as ``int8`` the period divides 6 as well (the linear part satisfies
     ``I + A + ... + A^5 = 0`` exactly).
 
+    ``a0, b0, c`` broadcast together (a batch of starts and offsets), may be traced, and are cast to ``dtype``
+    (a signed integer type: the default ``c = -1`` does not fit an unsigned one). In ``a`` the sequence is
+    ``a, a + b, c + b, 2c - a, 2c - a - b, c - b``: with ``a, b > 0`` it stays positive exactly when
+    ``2c > a + b`` *and* ``b < c`` (the gem, p. 72, omits the second condition).
+
     Returns an ``(n, *shape, 2)`` array of states ``(a, b)``; from (1, 1): a = 1 2 0 -3 -4 -2, b = 1 -2 -3 -1 2 3.
     """
     a0, b0, c = _int_registers(a0, b0, c, dtype=dtype)
-    a0, b0 = jnp.broadcast_arrays(a0, b0)
     return _hex_cycle(a0, b0, c, _check_n(n))
 
 
@@ -392,10 +423,14 @@ def _cycle24(a0, b0, n):
 def cycle24(n: int, a0=4, b0=3):
     """The 24-cycle of Eq. (24.1) (GG III p. 75): ``a := (a - b) & 15; b := b xor a`` from ``(4, 3)``.
 
-    Returns the ``(n, 2)`` int32 states ``(a, b)``, the start first. The tests ``b = 1``, ``a = 4``, ``b = 7``,
-    ``b = 12`` fire 1, 2, 3 and 4 times in 24 steps and never together.
+    Returns the ``(n, *shape, 2)`` states ``(a, b)`` (the registers' integer dtype, int32 for Python ints), the
+    start first. The tests ``b = 1``, ``a = 4``, ``b = 7``, ``b = 12`` fire 1, 2, 3 and 4 times in 24 steps and
+    never together. The step is a bijection of the 16 x 16 states ``0 <= a, b <= 15``; starts outside raise
+    ``ValueError`` (concrete inputs) and, traced, leave that domain (``b`` is never masked): other periods.
     """
-    a0, b0 = _int_registers(a0, b0, dtype=jnp.int32)
+    a0, b0 = _int_registers(a0, b0)
+    for name, v in (("a0", a0), ("b0", b0)):
+        check_values(lambda x: (x >= 0) & (x <= 15), v, f"{name} must lie in [0, 15] (4-bit registers)")
     return _cycle24(a0, b0, _check_n(n))
 
 
@@ -494,6 +529,9 @@ def matrix_order(M, max_order: int = 24) -> int:
 
     Uses Python integers (no overflow). Raises ``ValueError`` for a non-square or non-integer matrix.
     """
+    max_order = _check_int(max_order, "max_order")
+    if max_order < 1:
+        raise ValueError(f"max_order must be >= 1, got {max_order}")
     A = np.asarray(M)
     if A.ndim != 2 or A.shape[0] != A.shape[1]:
         raise ValueError(f"M must be a square matrix, got shape {A.shape}")
@@ -539,6 +577,10 @@ def finite_orders(bound: int = 3, max_order: int = 24):
 
     The crystallographic restriction says the non-zero orders are only 1, 2, 3, 4 and 6.
     """
-    if not isinstance(bound, int) or not 1 <= bound <= 6:
+    bound = _check_int(bound, "bound")
+    if not 1 <= bound <= 6:
         raise ValueError(f"bound must be an int in [1, 6], got {bound!r}")
-    return _finite_orders(int(bound), int(max_order))
+    max_order = _check_int(max_order, "max_order")
+    if not 1 <= max_order <= 60:
+        raise ValueError(f"max_order must be an int in [1, 60], got {max_order!r}")
+    return _finite_orders(bound, max_order)

@@ -336,3 +336,147 @@ def test_concurrent_cycles_resynchronise_after_the_lcm_and_fermat():
     assert both(s4, s6) == math.lcm(4, 6) == 12 != 4 * 6
     for p in (11, 13):
         assert (2 ** (p - 1) - 1) % p == 0 and 2 ** (p - 1) % p == 1
+
+
+# ------------------------------------------------------------------ review additions
+
+
+def test_bad_inputs_raise_clear_value_errors():
+    """Mismatched register shapes, non-integer parameters and out-of-domain starts: ValueError, never a silent
+    truncation (0.5 -> 0, 2.5 -> 2) or an internal JAX TypeError."""
+    with pytest.raises(ValueError, match="shape"):
+        cy.two_cycle(np.arange(3), np.arange(4), 2)
+    with pytest.raises(ValueError, match="shape"):
+        cy.xor_cycle3(np.arange(3), 1, np.arange(2), 2)
+    with pytest.raises(ValueError, match="shape"):
+        cy.hex_cycle(2, np.arange(3), np.arange(4))
+    with pytest.raises(ValueError, match="integers"):
+        cy.shear_orbit(1, 1, 1, 1, 3, c=0.5)
+    for bad_m in (2.5, True, "1"):
+        with pytest.raises(ValueError, match="m must be"):
+            cy.shear_matrix(bad_m)
+        with pytest.raises(ValueError, match="m must be"):
+            cy.shear_orbit(bad_m, 1, 1, 1, 3)
+    with pytest.raises(ValueError, match="integers"):
+        cy.cycle24(3, 4.5, 3)
+    with pytest.raises(ValueError, match=r"\[0, 15\]"):
+        cy.cycle24(3, 4, 20)
+    with pytest.raises(ValueError, match=r"\[0, 15\]"):
+        cy.cycle24(3, -1, 3)
+    with pytest.raises(ValueError, match="max_order"):
+        cy.matrix_order(np.eye(2, dtype=int), -1)
+    with pytest.raises(ValueError, match="max_order"):
+        cy.finite_orders(2, 2.5)
+
+
+def test_offsets_broadcast_with_the_registers():
+    """A batch of offsets c runs with scalar starts (was: a scan carry-type error)."""
+    c = np.array([-1, 0, 3])
+    got = np.asarray(cy.hex_cycle(7, 1, 1, c))
+    for i, ci in enumerate(c):
+        np.testing.assert_array_equal(got[:, i], np.array(py_orbit(lambda a, b: ref_hex(a, b, ci), (1, 1), 7)))
+    got = np.asarray(cy.shear_orbit(1, 1, 2, -1, 7, c=c))
+    assert got.shape == (7, 3, 2) and (got[6] == got[0]).all()
+
+
+def test_under_jit_registers_may_be_traced():
+    f = jax.jit(lambda v1, v2, c: (cy.two_cycle(v1, v2, 4), cy.hex_cycle(7, 1, 1, c), cy.cycle24(25, v1, v2)))
+    two, hexa, c24 = f(4, 3, -1)
+    np.testing.assert_array_equal(two, [4, 3, 4, 3])
+    np.testing.assert_array_equal(np.asarray(hexa)[:6, 0], [1, 2, 0, -3, -4, -2])
+    np.testing.assert_array_equal(np.asarray(c24), np.array(py_orbit(ref_cycle24, (4, 3), 25)))
+
+
+def test_offset_hexagon_positivity_condition_p72():
+    """p. 72: 'with a > 0, b > 0 and 2c > a + b the sequence in a is always positive', for the offset form
+    a := a + b; b := b - a + c (the one that is Eq. (6.2) at c = -1). False as printed (a = 1, b = 2, c = 2 reaches
+    a = 0; (1, 12, 7) reaches -5); with a, b > 0 it holds exactly when also b < c."""
+    grid = np.array(list(itertools.product(range(1, 13), range(1, 13), range(-12, 13))))
+    a0, b0, c = grid.T
+    a = np.asarray(cy.hex_cycle(6, a0, b0, c))[:, :, 0]  # (6, K): the sequence in register a
+    positive = (a > 0).all(axis=0)
+    printed = 2 * c > a0 + b0
+    assert (printed & ~positive).sum() > 0  # counterexamples to the printed condition
+    np.testing.assert_array_equal(positive, printed & (b0 < c))  # the corrected condition, exactly
+    i = np.flatnonzero((a0 == 1) & (b0 == 12) & (c == 7))[0]
+    assert a[:, i].min() == -5 and a[:, np.flatnonzero((a0 == 1) & (b0 == 2) & (c == 2))[0]].min() == 0
+    # the closed form behind it: a runs a, a + b, c + b, 2c - a, 2c - a - b, c - b
+    np.testing.assert_array_equal(a, np.stack([a0, a0 + b0, c + b0, 2 * c - a0, 2 * c - a0 - b0, c - b0]))
+
+
+def test_xor_swaps_and_the_two_line_code_p68_69():
+    """(3.1): xor-swapping (1, 2) then (2, 3) rotates three registers in six instructions; the brigade needs a
+    fourth register and four moves. p. 69: three passes of the two-line code r1 ^= r2; r2 ^= r1 equal two passes
+    of the three-line xor swap (the identity, six xors), and r1 runs r1, r1 ^ r2, r2."""
+    rng = np.random.default_rng(1)
+    r = [int(x) for x in rng.integers(0, 2**31, 3)]
+
+    def swap(s, i, j):
+        s[i] ^= s[j]
+        s[j] ^= s[i]
+        s[i] ^= s[j]
+
+    s = list(r)
+    swap(s, 0, 1)
+    swap(s, 1, 2)
+    assert s == [r[1], r[2], r[0]]  # a cyclic shift of [a, b, c]
+    two_line = lambda x, y: (x ^ y, y ^ x ^ y)
+    x, y = r[0], r[1]
+    seq = []
+    for _ in range(3):
+        seq.append(x)
+        x, y = two_line(x, y)
+    assert (x, y) == (r[0], r[1]) and seq == [r[0], r[0] ^ r[1], r[1]]
+    s = r[:2]
+    swap(s, 0, 1)
+    swap(s, 0, 1)
+    assert s == r[:2]
+    # the module's trigger3 is this two-line code
+    st = np.asarray(cy.trigger3(4))
+    assert [tuple(v) for v in st] == [(0, 1), two_line(0, 1), two_line(*two_line(0, 1)), (0, 1)]
+
+
+def test_three_register_shear_programs_find_no_new_period_p71():
+    """p. 71: the search of three-instruction, three-register shear programs with small multipliers found no new
+    N. Every program r_i += k r_j (k in +-1, +-2, i != j), three instructions: each is periodic with N in
+    {1, 2, 3, 4, 6} or of infinite order (exact int64 powers, entries stay small for finite orders)."""
+    ops = []
+    for i, j in itertools.permutations(range(3), 2):
+        for k in (-2, -1, 1, 2):
+            E = np.eye(3, dtype=np.int64)
+            E[i, j] = k
+            ops.append(E)
+    ops = np.array(ops)
+    idx = np.array(list(itertools.product(range(len(ops)), repeat=3)))
+    M = ops[idx[:, 2]] @ ops[idx[:, 1]] @ ops[idx[:, 0]]  # (13824, 3, 3): one loop pass
+    P = M.copy()
+    order = np.zeros(len(M), int)
+    for k in range(1, 25):
+        hit = (P == np.eye(3, dtype=np.int64)).all(axis=(1, 2)) & (order == 0)
+        order[hit] = k
+        P = P @ M
+        P[np.abs(P).max(axis=(1, 2)) > 2**20] = 0  # escaped: exact until here, and 0 @ M never becomes I
+    found = set(order[order > 0].tolist())
+    assert {3, 4, 6} <= found <= {1, 2, 3, 4, 6}  # 1: programs that undo themselves
+    # and the trace decides it, as for two registers: trace 3 +- (1, 2, 3) for orders 6, 4, 3 (eigenvalue 1 kept)
+    tr = np.trace(M, axis1=1, axis2=2)
+    for N, t in ((3, 0), (4, 1), (6, 2)):
+        assert set(tr[order == N].tolist()) == {t}
+
+
+def test_one_inequality_cuts_only_runs_of_adjacent_states_p72():
+    """p. 72: 2-in-6 and 3-in-6 triggers with non-adjacent phases cannot be made by turning the equality test
+    into an inequality: the six states are the vertices of a convex hexagon, and a half-plane w . t > g takes a
+    run of consecutive vertices. Brute force over integer w in [-4, 4]^2 and all thresholds."""
+    st = np.asarray(cy.trigger6(6))
+    cuts = set()
+    for w in itertools.product(range(-4, 5), repeat=2):
+        v = st @ np.array(w)
+        for g in np.arange(-20, 21) + 0.5:
+            cuts.add("".join("1" if x > g else "0" for x in v))
+    runs = {p for p in map("".join, itertools.product("01", repeat=6)) if (p + p[0]).count("01") <= 1}
+    assert cuts == runs and len(runs) == 32  # empty, full, and the 30 cyclic runs
+    assert "101000" not in cuts and "110100" not in cuts and "100100" not in cuts and "110000" in cuts
+    # which is why the companion code's tests for those use two comparisons or an equality
+    for p in ("101000", "110100", "100100"):
+        np.testing.assert_array_equal(np.asarray(cy.trigger(6, p, 12)), [p[i % 6] == "1" for i in range(12)])
