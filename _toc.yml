@@ -26,6 +26,7 @@ parts:
           - file: book/part2_numerical/ii_1_fast_square_root
           - file: book/part2_numerical/ii_2_memory_allocator
           - file: book/part2_numerical/ii_3_rolling_ball
+          - file: book/part2_numerical/ii_4_interval_arithmetic
           - file: book/part2_numerical/ii_5_cyclic_sequences
           - file: book/part2_numerical/ii_6_pixel_selection
           - file: book/part2_numerical/ii_7_nonuniform_warping
