@@ -40,6 +40,18 @@ claims:
       - tests/numerical/test_fastsqrt.py::test_c_mode_lower_bound_matches_the_ieee_mode_with_the_low_word_zeroed
       - tests/numerical/test_fastsqrt.py::test_scaling_exact_at_powers_of_four_and_monotone
     section: The maths
+  - id: ii-1-improves
+    page: 47
+    source: gem
+    claim: >-
+      The part introduction presents the gem as a fast approximation to the IEEE square root that improves upon
+      the technique of an earlier gem (Lalonde and Dawson, GG I).
+    status: not-checkable
+    why: >-
+      GG I's code is not among this book's sources, so the two routines cannot be run side by side. What Hill's
+      text says it adds (the double format, the table dumped as C source, the word-order constant) is checked in
+      the entries of this ledger; the method and its accuracy, about 2^-n for 2^n entries, are the same table's.
+    section: The gem's claims, checked
   - id: ii-1-dump-table
     page: 48
     source: gem
@@ -138,7 +150,8 @@ claims:
     status: corrected
     correction: >-
       That mishandles the rest: $-4 \to -0$, $-1 \to +\infty$, $+\infty \to 2^{512}$, NaN $\to$ a finite number,
-      the subnormal $10^{-310} \to 1.06 \cdot 10^{-154}$ (true $10^{-155}$). compat="ieee" follows IEEE 754 sqrt
+      subnormals too large by a factor that grows as they shrink: $10^{-310} \to 1.06 \cdot 10^{-154}$ (true
+      $10^{-155}$, a factor 10.6), the smallest, $2^{-1074}$, by $2^{25.5}$. compat="ieee" follows IEEE 754 sqrt
       ($\pm0$, NaN for negatives, $+\infty$, NaN) and normalises subnormals.
     tests:
       - tests/numerical/test_fastsqrt.py::test_c_special_values_as_the_notes_report

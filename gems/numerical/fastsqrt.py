@@ -29,7 +29,9 @@ Two conventions are offered:
 
 Gradients: the lookup is a step function, whose derivative is zero almost everywhere. As an approximation of
 $\\sqrt{x}$ it is given the derivative of the function it approximates, evaluated through itself:
-$d\\,\\mathrm{fast\\_sqrt}(x)/dx = \\mathrm{fast\\_sqrt}(x) / (2x)$ (``inf`` at 0, like ``jnp.sqrt``).
+$d\\,\\mathrm{fast\\_sqrt}(x)/dx = \\mathrm{fast\\_sqrt}(x) / (2x)$, with ``jnp.sqrt``'s values at the ends:
+``inf`` at 0 (and at subnormals, which the float division flushes to zero on a CPU, as for ``jnp.sqrt``), 0 at
+$+\\infty$, NaN for negatives and NaN (in ``"c"``, ``fast_sqrt(x) / (2x)`` of whatever the C returns there).
 """
 
 from __future__ import annotations
@@ -240,8 +242,10 @@ def _fast_sqrt(x, table, compat):
 def _fast_sqrt_jvp(compat, primals, tangents):
     (x, table), (t, _) = primals, tangents
     r = _fast_sqrt(x, table, compat)
-    safe = jnp.where(x == 0, jnp.ones_like(x), x)
+    # float arithmetic here, as in jnp.sqrt's derivative: a subnormal x is flushed to 0 on a CPU (slope inf)
+    safe = jnp.where((x == 0) | jnp.isinf(x), jnp.ones_like(x), x)
     slope = jnp.where(x == 0, jnp.asarray(jnp.inf, x.dtype), 0.5 * r / safe)
+    slope = jnp.where(x == jnp.inf, jnp.zeros_like(x), slope)  # d sqrt/dx -> 0 at +inf (not inf / inf)
     return r, slope * t
 
 
@@ -264,8 +268,9 @@ def fast_sqrt(x, table_bits: int = C_TABLE_BITS, compat: str = "ieee", table=Non
         ``"c"``: the output of the book's ``sqrt.c`` bit for bit (see the module docstring).
     table : (2**n,) unsigned integer array, optional
         A table of your own in the layout of :func:`make_table` (uint32 for float32 and for ``"c"``, uint64
-        for float64): it replaces the built one and ``table_bits`` is ignored. The bounds of
-        :func:`error_bound` are then yours to prove.
+        for float64), each entry below ``2**m`` ($m$ = 23, 52, or 20 for ``"c"``; checked outside ``jit``, and
+        under ``jit`` a larger entry spills into the exponent field): it replaces the built one and
+        ``table_bits`` is ignored. The bounds of :func:`error_bound` are then yours to prove.
 
     Returns
     -------
@@ -296,6 +301,11 @@ def fast_sqrt(x, table_bits: int = C_TABLE_BITS, compat: str = "ieee", table=Non
                              f"{table.dtype} of shape {table.shape}")
         table_bits = size.bit_length() - 1
     _check_static(table_bits, compat, fmt)
+    if table is not None:
+        m = C_FRACTION_BITS if compat == "c" else FRACTION_BITS[fmt]
+        # an entry of m + 1 bits or more would spill into the exponent field (checked only outside jit)
+        _validate.check_values(lambda t: t < np.asarray(2**m, t.dtype), table,
+                               f"table entries are fractions of {m} fraction bits: each must be < 2**{m}")
     if table is None:  # under the caller's trace the (NumPy) table becomes one of its constants
         tracing = isinstance(x, jax.core.Tracer)
         table = (_table_np if tracing else _table_device)(int(table_bits), fmt, compat)

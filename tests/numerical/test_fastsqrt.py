@@ -171,8 +171,10 @@ def test_c_mode_matches_a_c_program_and_a_dumped_table(x64, tmp_path):
 
 
 def test_c_special_values_as_the_notes_report(x64):
-    x = jnp.array([-4.0, np.inf, 1e-310, np.nan, 0.0, -0.0, -1.0])
+    x = jnp.array([-4.0, np.inf, 1e-310, np.nan, 0.0, -0.0, -1.0, 5e-324])
     r = np.asarray(fs.fast_sqrt(x, compat="c"))
+    # the smallest subnormal, 2**-1074, is read as 2**-1023 (1 + 2**-52): its root comes out 2**25.5 too large
+    assert abs(math.log2(r[7] / np.sqrt(5e-324)) - 25.5) < 1e-6
     assert r[0] == 0 and np.signbit(r[0])  # -4 -> -0.0
     assert r[1] == 2.0**512  # +inf -> 1.34e154
     assert abs(r[2] / 1.06e-154 - 1) < 3e-3 and abs(r[2] / np.sqrt(1e-310) - 1) > 9  # 1.06e-154, true 1e-155
@@ -355,12 +357,15 @@ def test_scaling_exact_at_powers_of_four_and_monotone(dtype):
 
 def test_jit_vmap_and_the_derivative(dtype):
     f = jnp.dtype(dtype)
-    x = jnp.asarray(np.concatenate([[0.0], np.linspace(0.5, 9, 63)]), f)
+    # 0, 60 positives, then +inf, -1, NaN (one shape, one compilation per function)
+    x = jnp.asarray(np.concatenate([[0.0], np.linspace(0.5, 9, 60), [np.inf, -1.0, np.nan]]), f)
     r = fs.fast_sqrt(x)
-    assert np.array_equal(np.asarray(jax.jit(jax.vmap(lambda v: fs.fast_sqrt(v, 14)))(x)), np.asarray(r))
+    assert np.array_equal(np.asarray(jax.jit(jax.vmap(lambda v: fs.fast_sqrt(v, 14)))(x)), np.asarray(r), equal_nan=True)
     g = np.asarray(jax.jit(jax.vmap(jax.grad(fs.fast_sqrt)))(x), np.float64)
-    true = 0.5 / np.sqrt(np.asarray(x[1:], np.float64))
-    assert np.all(np.abs(g[1:] / true - 1) < 2.0**-13) and g[0] == np.inf  # like jnp.sqrt at 0
+    true = 0.5 / np.sqrt(np.asarray(x[1:61], np.float64))
+    assert np.all(np.abs(g[1:61] / true - 1) < 2.0**-13) and g[0] == np.inf  # like jnp.sqrt at 0
+    # jnp.sqrt's values at the ends: 0 at +inf (it was inf / inf = NaN), NaN for negatives and NaN
+    assert g[61] == 0 and np.all(np.isnan(g[62:]))
 
 
 def test_bad_arguments():
@@ -416,6 +421,16 @@ def test_a_table_of_ones_own(x64):
     for bad in (np.zeros(12, np.uint32), np.zeros(16, np.int32), np.zeros((4, 4), np.uint32), np.zeros(16, np.uint64)):
         with pytest.raises(ValueError, match="table"):
             fs.fast_sqrt(x, table=bad)
+    # an entry that does not fit the fraction field would spill into the exponent (2**30 in float32 gave inf):
+    # refused outside jit, for every format
+    assert np.array_equal(np.asarray(fs.fast_sqrt(xd, compat="c", table=fs.make_table(9, compat="c"))),
+                          np.asarray(fs.fast_sqrt(xd, 9, "c")))  # a valid "c" table (20-bit entries) is accepted
+    too_big = ((x, 2**23, np.uint32), (xd, 2**52, np.uint64), (xd, 2**20, np.uint32))
+    for (v, limit, dt), compat in zip(too_big, ("ieee", "ieee", "c")):
+        t = np.asarray(fs.make_table(4, v.dtype, compat)).copy()
+        t[3] = limit
+        with pytest.raises(ValueError, match="fraction bits"):
+            fs.fast_sqrt(v, compat=compat, table=t.astype(dt))
 
 
 def test_struct_model_keeps_the_low_word_and_is_not_monotone():
