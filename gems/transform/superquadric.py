@@ -37,6 +37,7 @@ References: Barr (1981), IEEE CG&A 1(1) 11–23; Barr (1992), GG III.8; Jaklič,
 
 from __future__ import annotations
 
+import functools
 import math
 
 import jax
@@ -162,7 +163,13 @@ def xbeta(x, p: float, q: float):
     This is analytic for ``x > -1/max(p, q)``; its derivative at 0 is
     ``(p+q)/(pq) · (p + q − (p + q)) ψ(1) = 0``.
     """
-    x = as_float(x, "x")
+    return _xbeta(as_float(x, "x"), float(p), float(q))
+
+
+# Every public function checks its arguments eagerly and then calls a jitted kernel: one compilation per
+# argument signature instead of one per primitive when it is called eagerly (as the notebooks and tests do).
+@functools.partial(jax.jit, static_argnums=(1, 2))
+def _xbeta(x, p: float, q: float):
     c = (p + q) / (p * q)
     return c * jnp.exp(gammaln(1 + p * x) + gammaln(1 + q * x) - gammaln(1 + (p + q) * x))
 
@@ -203,8 +210,13 @@ def ellipsoid_volume(a, e, n):
     """
     a = _radii(a)
     e, n = _exponent(e, "e"), _exponent(n, "n")
+    return _ellipsoid_volume(a, e, n)
+
+
+@jax.jit
+def _ellipsoid_volume(a, e, n):
     a1, a2, a3 = _split(a)
-    V = (2.0 / 3.0) * a1 * a2 * a3 * xbeta(e, 0.5, 0.5) * xbeta(n, 1.0, 0.5)
+    V = (2.0 / 3.0) * a1 * a2 * a3 * _xbeta(e, 0.5, 0.5) * _xbeta(n, 1.0, 0.5)
     return _valid(V, _radii_ok(a), e >= 0, n >= 0)
 
 
@@ -237,8 +249,13 @@ def toroid_volume(a, alpha, e, n):
     a = _radii(a)
     alpha = _alpha(alpha, strict=False)
     e, n = _exponent(e, "e"), _exponent(n, "n")
+    return _toroid_volume(a, alpha, e, n)
+
+
+@jax.jit
+def _toroid_volume(a, alpha, e, n):
     a1, a2, a3 = _split(a)
-    V = 2.0 * a1 * a2 * a3 * alpha * xbeta(e, 0.5, 0.5) * xbeta(n, 0.5, 0.5)
+    V = 2.0 * a1 * a2 * a3 * alpha * _xbeta(e, 0.5, 0.5) * _xbeta(n, 0.5, 0.5)
     return _valid(V, _radii_ok(a), alpha >= 1, e >= 0, n >= 0)
 
 
@@ -270,12 +287,17 @@ def ellipsoid_second_moments(a, e, n):
     """
     a = _radii(a)
     e, n = _exponent(e, "e"), _exponent(n, "n")
+    return _ellipsoid_second_moments(a, e, n)
+
+
+@jax.jit
+def _ellipsoid_second_moments(a, e, n):
     a1, a2, a3 = _split(a)
     v = 0.4 * a1 * a2 * a3
-    bn = xbeta(n, 2.0, 0.5)
-    i1 = v * a1**2 * xbeta(e, 1.5, 0.5) * bn
-    i2 = v * a2**2 * xbeta(e, 0.5, 1.5) * bn
-    i3 = v * a3**2 * xbeta(e, 0.5, 0.5) * xbeta(n, 1.0, 1.5)
+    bn = _xbeta(n, 2.0, 0.5)
+    i1 = v * a1**2 * _xbeta(e, 1.5, 0.5) * bn
+    i2 = v * a2**2 * _xbeta(e, 0.5, 1.5) * bn
+    i3 = v * a3**2 * _xbeta(e, 0.5, 0.5) * _xbeta(n, 1.0, 1.5)
     return _valid(jnp.stack(jnp.broadcast_arrays(i1, i2, i3), axis=-1), _radii_ok(a), e >= 0, n >= 0)
 
 
@@ -309,12 +331,17 @@ def toroid_second_moments(a, alpha, e, n):
     a = _radii(a)
     alpha = _alpha(alpha, strict=False)
     e, n = _exponent(e, "e"), _exponent(n, "n")
+    return _toroid_second_moments(a, alpha, e, n)
+
+
+@jax.jit
+def _toroid_second_moments(a, alpha, e, n):
     a1, a2, a3 = _split(a)
     v = a1 * a2 * a3 * alpha
-    radial = 2.0 * alpha**2 * xbeta(n, 0.5, 0.5) + 3.0 * xbeta(n, 1.5, 0.5)
-    i1 = v * a1**2 * xbeta(e, 1.5, 0.5) * radial
-    i2 = v * a2**2 * xbeta(e, 0.5, 1.5) * radial
-    i3 = v * a3**2 * xbeta(e, 0.5, 0.5) * xbeta(n, 0.5, 1.5)
+    radial = 2.0 * alpha**2 * _xbeta(n, 0.5, 0.5) + 3.0 * _xbeta(n, 1.5, 0.5)
+    i1 = v * a1**2 * _xbeta(e, 1.5, 0.5) * radial
+    i2 = v * a2**2 * _xbeta(e, 0.5, 1.5) * radial
+    i3 = v * a3**2 * _xbeta(e, 0.5, 0.5) * _xbeta(n, 0.5, 1.5)
     return _valid(jnp.stack(jnp.broadcast_arrays(i1, i2, i3), axis=-1), _radii_ok(a), alpha >= 1, e >= 0, n >= 0)
 
 
@@ -337,6 +364,11 @@ def inertia_from_second_moments(i, density=1.0):
     i = as_float(i, "i")
     check_trailing_shape(i, (3,), "i")
     rho = _density(density)
+    return _inertia_from_second_moments(i, rho)
+
+
+@jax.jit
+def _inertia_from_second_moments(i, rho):
     i1, i2, i3 = i[..., 0], i[..., 1], i[..., 2]
     diag = jnp.stack([i2 + i3, i1 + i3, i1 + i2], axis=-1) * jnp.asarray(rho)[..., None]
     # NaN moments (invalid shape parameters under jit) make the whole tensor NaN, not just its diagonal
@@ -442,6 +474,11 @@ def ellipsoid_surface(u, v, a, e, n):
     u, v = as_float(u, "u"), as_float(v, "v")
     a = _radii(a)
     e, n = _exponent(e, "e", strict=True), _exponent(n, "n", strict=True)
+    return _ellipsoid_surface(u, v, a, e, n)
+
+
+@jax.jit
+def _ellipsoid_surface(u, v, a, e, n):
     cv = _c(v, n)
     pts = [a[..., 0] * cv * _c(u, e), a[..., 1] * cv * _s(u, e), a[..., 2] * _s(v, n)]
     return jnp.stack(jnp.broadcast_arrays(*pts), axis=-1)
@@ -471,6 +508,11 @@ def toroid_surface(u, v, a, alpha, e, n):
     a = _radii(a)
     alpha = _alpha(alpha, strict=True)
     e, n = _exponent(e, "e", strict=True), _exponent(n, "n", strict=True)
+    return _toroid_surface(u, v, a, alpha, e, n)
+
+
+@jax.jit
+def _toroid_surface(u, v, a, alpha, e, n):
     ring = alpha + _c(v, n)
     pts = [a[..., 0] * ring * _c(u, e), a[..., 1] * ring * _s(u, e), a[..., 2] * _s(v, n)]
     return jnp.stack(jnp.broadcast_arrays(*pts), axis=-1)
@@ -505,6 +547,11 @@ def parametric_normal(u, v, a, e, n, unit: bool = False):
     u, v = as_float(u, "u"), as_float(v, "v")
     a = _radii(a)
     e, n = _exponent(e, "e", strict=True), _exponent(n, "n", strict=True)
+    return _parametric_normal(u, v, a, e, n, bool(unit))
+
+
+@functools.partial(jax.jit, static_argnums=5)
+def _parametric_normal(u, v, a, e, n, unit: bool):
     cv = _c(v, 2.0 - n)
     comps = [cv * _c(u, 2.0 - e) / a[..., 0], cv * _s(u, 2.0 - e) / a[..., 1], _s(v, 2.0 - n) / a[..., 2]]
     nv = jnp.stack(jnp.broadcast_arrays(*comps), axis=-1)
@@ -539,10 +586,10 @@ def _pnorm2(x, y, p):
     return jnp.where(zero, 0.0, ms * s ** (1.0 / p))
 
 
-def _scaled(p, a):
+def _points(p):
     p = as_float(p, "p")
     check_trailing_shape(p, (3,), "p")
-    return jnp.abs(p / a)
+    return p
 
 
 def ellipsoid_gauge(p, a, e, n):
@@ -570,7 +617,12 @@ def ellipsoid_gauge(p, a, e, n):
     """
     a = _radii(a)
     e, n = _exponent(e, "e"), _exponent(n, "n")
-    q = _scaled(p, a)
+    return _ellipsoid_gauge(_points(p), a, e, n)
+
+
+@jax.jit
+def _ellipsoid_gauge(p, a, e, n):
+    q = jnp.abs(p / a)
     rxy = _pnorm2(q[..., 0], q[..., 1], 2.0 / e)
     return _pnorm2(rxy, q[..., 2], 2.0 / n)
 
@@ -595,9 +647,14 @@ def ellipsoid_inside_outside(p, a, e, n):
         ``g(p)^{2/n} − 1`` with ``g`` from :func:`ellipsoid_gauge`; may be ``inf`` far outside for
         small ``n`` (the sign is still right).
     """
-    g = ellipsoid_gauge(p, a, e, n)
-    n = as_float(n, "n")
-    return _pow0(g, 2.0 / n) - 1.0
+    a = _radii(a)
+    e, n = _exponent(e, "e"), _exponent(n, "n")
+    return _ellipsoid_inside_outside(_points(p), a, e, n)
+
+
+@jax.jit
+def _ellipsoid_inside_outside(p, a, e, n):
+    return _pow0(_ellipsoid_gauge(p, a, e, n), 2.0 / n) - 1.0
 
 
 def toroid_inside_outside(p, a, alpha, e, n):
@@ -623,15 +680,19 @@ def toroid_inside_outside(p, a, alpha, e, n):
     a = _radii(a)
     alpha = _alpha(alpha, strict=True)
     e, n = _exponent(e, "e"), _exponent(n, "n")
-    q = _scaled(p, a)
+    return _toroid_inside_outside(_points(p), a, alpha, e, n)
+
+
+@jax.jit
+def _toroid_inside_outside(p, a, alpha, e, n):
+    q = jnp.abs(p / a)
     rxy = _pnorm2(q[..., 0], q[..., 1], 2.0 / e)
     g = _pnorm2(jnp.abs(rxy - alpha), q[..., 2], 2.0 / n)
     return _pow0(g, 2.0 / n) - 1.0
 
 
+@functools.partial(jax.jit, static_argnums=0)
 def _grad_points(f, p, *args):
-    p = as_float(p, "p")
-    check_trailing_shape(p, (3,), "p")
     out = jax.eval_shape(f, p, *args).shape
     pb = jnp.broadcast_to(p, out + (3,))
     # f is evaluated pointwise over the batch, so the gradient of the sum is the per-point gradient.
@@ -654,7 +715,7 @@ def ellipsoid_implicit_normal(p, a, e, n):
     """
     a = _radii(a)
     e, n = _exponent(e, "e", strict=True), _exponent(n, "n", strict=True)
-    return _grad_points(ellipsoid_inside_outside, p, a, e, n)
+    return _grad_points(_ellipsoid_inside_outside, _points(p), a, e, n)
 
 
 def toroid_implicit_normal(p, a, alpha, e, n):
@@ -674,7 +735,7 @@ def toroid_implicit_normal(p, a, alpha, e, n):
     a = _radii(a)
     alpha = _alpha(alpha, strict=True)
     e, n = _exponent(e, "e", strict=True), _exponent(n, "n", strict=True)
-    return _grad_points(toroid_inside_outside, p, a, alpha, e, n)
+    return _grad_points(_toroid_inside_outside, _points(p), a, alpha, e, n)
 
 
 def ellipsoid_radius(direction, a, e, n):
@@ -700,7 +761,14 @@ def ellipsoid_radius(direction, a, e, n):
     """
     d = as_float(direction, "direction")
     check_trailing_shape(d, (3,), "direction")
-    return jnp.linalg.norm(d, axis=-1) / ellipsoid_gauge(d, a, e, n)
+    a = _radii(a)
+    e, n = _exponent(e, "e"), _exponent(n, "n")
+    return _ellipsoid_radius(d, a, e, n)
+
+
+@jax.jit
+def _ellipsoid_radius(d, a, e, n):
+    return jnp.linalg.norm(d, axis=-1) / _ellipsoid_gauge(d, a, e, n)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -754,19 +822,7 @@ def ellipsoid_mesh(a, e, n, resolution=(64, 32)):
     nu, nv = _resolution(resolution)
     a = _radii(a)
     e, n = _exponent(e, "e", strict=True), _exponent(n, "n", strict=True)
-    dt = jnp.result_type(a, e, n)
-    u = -jnp.pi + 2 * jnp.pi * jnp.arange(nu, dtype=dt) / nu
-    v = -jnp.pi / 2 + jnp.pi * jnp.arange(1, nv, dtype=dt) / nv
-    uu, vv = jnp.meshgrid(u, v)  # (nv-1, nu)
-    batch = jnp.broadcast_shapes(a.shape[:-1], jnp.shape(e), jnp.shape(n))
-    ex = lambda x: jnp.asarray(x)[..., None]  # noqa: E731 — broadcast a batch value against the vertices
-    ring = ellipsoid_surface(uu.ravel(), vv.ravel(), a[..., None, :], ex(e), ex(n))
-    z = a[..., 2:3] * jnp.ones(batch + (1,), dt)
-    zeros = jnp.zeros(batch + (1, 2), dt)
-    south = jnp.concatenate([zeros, -z[..., None]], -1)
-    north = jnp.concatenate([zeros, z[..., None]], -1)
-    ring = jnp.broadcast_to(ring, batch + ring.shape[-2:])
-    points = jnp.concatenate([south, ring, north], axis=-2)
+    points = _ellipsoid_mesh_points(a, e, n, nu, nv)
     # ring vertices are 1 + j*nu + k; poles are 0 and 1 + (nv-1)*nu
     body = _grid_faces(nu, nv - 1, wrap_v=False) + 1
     k = np.arange(nu)
@@ -776,6 +832,23 @@ def ellipsoid_mesh(a, e, n, resolution=(64, 32)):
     cap_n = np.stack([last + k, last + (k + 1) % nu, np.full(nu, top)], -1)
     faces = np.concatenate([cap_s, body, cap_n]).astype(np.int64)
     return points, faces
+
+
+@functools.partial(jax.jit, static_argnums=(3, 4))
+def _ellipsoid_mesh_points(a, e, n, nu: int, nv: int):
+    dt = jnp.result_type(a, e, n)
+    u = -jnp.pi + 2 * jnp.pi * jnp.arange(nu, dtype=dt) / nu
+    v = -jnp.pi / 2 + jnp.pi * jnp.arange(1, nv, dtype=dt) / nv
+    uu, vv = jnp.meshgrid(u, v)  # (nv-1, nu)
+    batch = jnp.broadcast_shapes(a.shape[:-1], jnp.shape(e), jnp.shape(n))
+    ex = lambda x: jnp.asarray(x)[..., None]  # noqa: E731 — broadcast a batch value against the vertices
+    ring = _ellipsoid_surface(uu.ravel(), vv.ravel(), a[..., None, :], ex(e), ex(n))
+    z = a[..., 2:3] * jnp.ones(batch + (1,), dt)
+    zeros = jnp.zeros(batch + (1, 2), dt)
+    south = jnp.concatenate([zeros, -z[..., None]], -1)
+    north = jnp.concatenate([zeros, z[..., None]], -1)
+    ring = jnp.broadcast_to(ring, batch + ring.shape[-2:])
+    return jnp.concatenate([south, ring, north], axis=-2)
 
 
 def toroid_mesh(a, alpha, e, n, resolution=(64, 32)):
@@ -802,15 +875,19 @@ def toroid_mesh(a, alpha, e, n, resolution=(64, 32)):
     a = _radii(a)
     alpha = _alpha(alpha, strict=True)
     e, n = _exponent(e, "e", strict=True), _exponent(n, "n", strict=True)
+    return _toroid_mesh_points(a, alpha, e, n, nu, nv), _grid_faces(nu, nv, wrap_v=True).astype(np.int64)
+
+
+@functools.partial(jax.jit, static_argnums=(4, 5))
+def _toroid_mesh_points(a, alpha, e, n, nu: int, nv: int):
     dt = jnp.result_type(a, alpha, e, n)
     u = -jnp.pi + 2 * jnp.pi * jnp.arange(nu, dtype=dt) / nu
     v = -jnp.pi + 2 * jnp.pi * jnp.arange(nv, dtype=dt) / nv
     uu, vv = jnp.meshgrid(u, v)  # (nv, nu)
     ex = lambda x: jnp.asarray(x)[..., None]  # noqa: E731
-    points = toroid_surface(uu.ravel(), vv.ravel(), a[..., None, :], ex(alpha), ex(e), ex(n))
+    points = _toroid_surface(uu.ravel(), vv.ravel(), a[..., None, :], ex(alpha), ex(e), ex(n))
     batch = jnp.broadcast_shapes(a.shape[:-1], jnp.shape(alpha), jnp.shape(e), jnp.shape(n))
-    points = jnp.broadcast_to(points, batch + points.shape[-2:])
-    return points, _grid_faces(nu, nv, wrap_v=True).astype(np.int64)
+    return jnp.broadcast_to(points, batch + points.shape[-2:])
 
 
 # --------------------------------------------------------------------------------------------------
@@ -853,6 +930,11 @@ def gamma_barr(x):
     """
     x = as_float(x, "x")
     check_values(lambda t: t > 0, x, f"gamma_barr needs x > 0, got {_show(x)}")
+    return _gamma_barr(x)
+
+
+@jax.jit
+def _gamma_barr(x):
     y = x + 5.0
     t = _GAMMA_CF[6] / y
     for g in reversed(_GAMMA_CF[:6]):
@@ -880,6 +962,11 @@ def rotation_matrix_as_printed(q):
     """
     q = as_float(q, "q")
     check_trailing_shape(q, (4,), "q")
+    return _rotation_matrix_as_printed(q)
+
+
+@jax.jit
+def _rotation_matrix_as_printed(q):
     q0, q1, q2, q3 = jnp.moveaxis(_q_normalize(q), -1, 0)
     rows = [
         [1 - 2 * q2**2 - 2 * q3**2, 2 * q1 * q2 - 2 * q0 * q3, 2 * q1 * q3 + 2 * q2 * q3],

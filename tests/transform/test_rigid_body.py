@@ -8,7 +8,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from jax.test_util import check_grads
+import jax.flatten_util
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
@@ -405,25 +405,61 @@ def test_batched_simulation_equals_per_body_and_vmap(dtype):
                 np.testing.assert_allclose(a, b[7], atol=tol)
 
 
+def _central_jacobian(values, h):
+    """Central differences from values at x + h e_k (rows 0..K-1) and x − h e_k (rows K..2K-1): (out, K)."""
+    K = values.shape[0] // 2
+    return np.moveaxis((values[:K] - values[K:]) / (2 * h), 0, -1)
+
+
 def test_gradients(x64):
+    """Full Jacobians against central differences in every input direction (``check_grads`` samples one
+    random direction): reverse mode for one RK4 step and one fourth-order splitting step as functions of
+    (L_x, I_1, h); forward and reverse mode (which must agree to rounding) for the kinetic energy of the whole
+    state and for the Euler right-hand side, to second order. One compilation, all difference points batched.
+    """
     I, q0, w = _random_body(9)
     s0 = _state(w, q0, I, mass=1.5, v0=(0.1, 0.2, 0.3))
 
-    def f_rk4(Lx, m1, h):
+    def steps(z):  # z = (L_x, I_1, h): the attitude after one RK4 step and after one split4 step
+        Lx, m1, h = z
         s = s0._replace(L=s0.L.at[0].set(Lx))
         Ib = jnp.diag(jnp.array([m1, I[1, 1], I[2, 2]]))
-        return rb.rk4_step(s, h, 1.5, Ib, force=jnp.array([0.0, 0.0, -1.0])).q
+        return jnp.concatenate([rb.rk4_step(s, h, 1.5, Ib, force=jnp.array([0.0, 0.0, -1.0])).q,
+                                rb.splitting_step(s, h, 1.5, Ib, order=4).q])
 
-    def f_split(Lx, m1, h):
-        s = s0._replace(L=s0.L.at[0].set(Lx))
-        Ib = jnp.diag(jnp.array([m1, I[1, 1], I[2, 2]]))
-        return rb.splitting_step(s, h, 1.5, Ib, order=4).q
+    y0, unravel = jax.flatten_util.ravel_pytree(s0)
 
-    args = (s0.L[0], jnp.asarray(I[0, 0]), jnp.asarray(0.1))
-    check_grads(jax.jit(f_rk4), args, order=1, modes=("rev",))  # vjp vs central differences
-    check_grads(jax.jit(f_split), args, order=1, modes=("rev",))
-    check_grads(jax.jit(lambda s: rb.kinetic_energy(s, 1.5, I)), (s0,), order=1)
-    check_grads(lambda om: rb.euler_rhs(om, I), (jnp.asarray(w),), order=2)
+    def energy(y):  # the kinetic energy as a function of the flattened state (x, q, P, L)
+        return rb.kinetic_energy(unravel(y), 1.5, I)
+
+    def rhs(om):
+        return rb.euler_rhs(om, I)
+
+    h = 1e-5
+
+    def stencil(x):
+        e = h * np.eye(x.size)
+        return jnp.asarray(np.concatenate([x + e, x - e]))
+
+    z0 = np.array([float(s0.L[0]), I[0, 0], 0.1])
+    om0 = np.asarray(w)
+
+    @jax.jit
+    def derivatives(z0, zs, y0, ys, om0, oms):
+        return dict(
+            steps=(jax.jacrev(steps)(z0), jax.vmap(steps)(zs)),
+            energy=(jax.jacfwd(energy)(y0), jax.grad(energy)(y0), jax.vmap(energy)(ys)),
+            rhs=(jax.jacfwd(rhs)(om0), jax.jacrev(rhs)(om0), jax.vmap(rhs)(oms)),
+            rhs2=(jax.jacfwd(jax.jacfwd(rhs))(om0), jax.jacrev(jax.jacrev(rhs))(om0), jax.vmap(jax.jacfwd(rhs))(oms)),
+        )
+
+    out = jax.tree.map(np.asarray, derivatives(jnp.asarray(z0), stencil(z0), y0, stencil(np.asarray(y0)),
+                                               jnp.asarray(om0), stencil(om0)))
+    for name, (*jacobians, at_stencil) in out.items():  # (fwd,) rev, the values at the stencil
+        for J in jacobians[:-1]:
+            np.testing.assert_allclose(J, jacobians[-1], rtol=1e-12, atol=1e-14, err_msg=name)
+        np.testing.assert_allclose(jacobians[-1], _central_jacobian(at_stencil, h), rtol=1e-6, atol=1e-8, err_msg=name)
+    assert np.abs(out["rhs2"][0]).max() > 0.1  # the second derivatives are not trivially zero
     # d E_rot / d L = ω (world): the defining relation of the angular velocity.
     g = jax.grad(lambda L: rb.rotational_energy(s0._replace(L=L), I))(s0.L)
     np.testing.assert_allclose(g, rb.angular_velocity(s0, I), rtol=1e-12)

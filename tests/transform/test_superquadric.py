@@ -17,7 +17,6 @@ import numpy as np
 import pytest
 import scipy.integrate as si
 import scipy.special as ss
-from jax.test_util import check_grads
 
 from gems.transform import quaternion as quat
 from gems.transform import superquadric as sq
@@ -503,56 +502,81 @@ def test_gradient_at_the_limits_is_the_one_sided_derivative(x64):
     assert float(jax.grad(sq.ellipsoid_volume, 1)(a, 0.0, 1.0)) == 0.0
 
 
+def _mass_properties(x):
+    """Every mass property of both families as one vector, of x = (a1, a2, a3, α, e, n, ρ)."""
+    a, al, e, n, rho = x[:3], x[3], x[4], x[5], x[6]
+    return jnp.concatenate([
+        sq.ellipsoid_inertia(a, e, n, rho).ravel(),
+        sq.toroid_inertia(a, al, e, n, rho).ravel(),
+        jnp.stack([sq.ellipsoid_volume(a, e, n), sq.toroid_volume(a, al, e, n)]),
+    ])
+
+
+# one compilation each: the values at a batch of points, and both Jacobians (fwd and rev) at a batch of points
+_mass_properties_at = jax.jit(jax.vmap(_mass_properties))
+_mass_jacobians_at = jax.jit(jax.vmap(lambda x: (jax.jacfwd(_mass_properties)(x), jax.jacrev(_mass_properties)(x))))
+
+
+def _volumes_en(en):  # V_E + V_T as a function of (e, n), at fixed a = (0.9, 1.3, 0.7), α = 1.8
+    a = jnp.array([0.9, 1.3, 0.7])
+    return sq.ellipsoid_volume(a, en[0], en[1]) + sq.toroid_volume(a, 1.8, en[0], en[1])
+
+
+_volumes_grad_at = jax.jit(jax.vmap(jax.grad(_volumes_en)))
+# second derivatives both ways: forward over reverse (jax.hessian) and reverse over reverse
+_volumes_hessians_at = jax.jit(jax.vmap(lambda en: (jax.hessian(_volumes_en)(en), jax.jacrev(jax.grad(_volumes_en))(en))))
+
+
 def test_check_grads_every_parameter(x64):
     """First derivatives (fwd and rev) in a, α, e, n, ρ, at a generic point and at the limits e, n = 0.
 
-    At an interior point ``check_grads`` compares both modes with central differences. At the limits the
-    closed forms are defined on one side only (under jit an exponent below 0 gives NaN), so there the
-    derivatives in e and n are compared with one-sided second-order differences, those in a, α and ρ
-    (interior directions) with central ones, and forward mode with reverse mode. One jitted function is
-    compiled once for all points.
+    The full Jacobians (forward and reverse mode, which must agree to rounding) are compared, column by
+    column, with finite differences in every one of the seven parameters: that checks every direction that
+    ``check_grads`` samples one of. At the interior point all differences are central. At the limits the closed
+    forms are defined on one side only (under jit an exponent below 0 gives NaN), so there the derivatives in
+    e and n are compared with one-sided second-order differences, those in a, α and ρ (interior directions)
+    with central ones. Second derivatives in the exponents, where the β-products are most curved: the full
+    Hessians (forward over reverse and reverse over reverse) against differences of the gradient, central at
+    the generic point and one-sided at the block e = n = 0. All the finite-difference points are evaluated in
+    one batched, jitted call.
     """
-    a, al, rho = jnp.array([0.9, 1.3, 0.7]), 1.8, 2.0
-
-    @jax.jit
-    def f(a, al, e, n, rho):
-        return jnp.concatenate([
-            sq.ellipsoid_inertia(a, e, n, rho).ravel(),
-            sq.toroid_inertia(a, al, e, n, rho).ravel(),
-            jnp.stack([sq.ellipsoid_volume(a, e, n), sq.toroid_volume(a, al, e, n)]),
-        ])
-
-    check_grads(f, (a, al, 0.7, 1.3, rho), order=1, modes=("fwd", "rev"), eps=1e-5)
-
-    def flat(x):  # x = (a1, a2, a3, α, e, n, ρ)
-        return f(x[:3], x[3], x[4], x[5], x[6])
-
+    a, al, rho = np.array([0.9, 1.3, 0.7]), 1.8, 2.0
     h = 1e-5
-    for e, n in [(0.0, 0.0), (0.0, 1.2), (2.5, 0.0)]:
-        x = jnp.array([*a, al, e, n, rho])
-        J_fwd, J_rev = jax.jacfwd(flat)(x), jax.jacrev(flat)(x)
-        assert np.all(np.isfinite(J_fwd))
-        np.testing.assert_allclose(J_fwd, J_rev, rtol=1e-12, atol=1e-12)
+    points = [(0.7, 1.3), (0.0, 0.0), (0.0, 1.2), (2.5, 0.0)]  # (e, n): generic, then the limits
+    X = np.array([[*a, al, e, n, rho] for e, n in points])
+    steps = h * np.eye(7)
+    # stencil per point and parameter k: x, x + h e_k, x − h e_k, x + 2h e_k
+    stencil = np.concatenate([X[:, None, None, :] + c * steps[None, None, :, :] for c in (1, -1, 2)], 1)
+    values = np.asarray(_mass_properties_at(jnp.asarray(np.concatenate([X, stencil.reshape(-1, 7)]))))
+    f0, fs = values[: len(X)], values[len(X):].reshape(len(X), 3, 7, -1)
+    J_fwd, J_rev = (np.asarray(J) for J in _mass_jacobians_at(jnp.asarray(X)))
+    for p, (e, n) in enumerate(points):
+        assert np.all(np.isfinite(J_fwd[p]))
+        np.testing.assert_allclose(J_fwd[p], J_rev[p], rtol=1e-12, atol=1e-12)
         for k in range(7):
-            dx = h * jnp.eye(7)[k]
+            plus, minus, plus2 = fs[p, 0, k], fs[p, 1, k], fs[p, 2, k]
             if (k == 4 and e == 0) or (k == 5 and n == 0):  # one-sided, O(h²)
-                fd = (-3 * flat(x) + 4 * flat(x + dx) - flat(x + 2 * dx)) / (2 * h)
+                fd = (-3 * f0[p] + 4 * plus - plus2) / (2 * h)
             else:
-                fd = (flat(x + dx) - flat(x - dx)) / (2 * h)
+                fd = (plus - minus) / (2 * h)
             # the derivatives in e at e = 0 are exactly 0, so the tolerance is scaled by the outputs' size
-            scale = float(jnp.max(jnp.abs(flat(x)))) / max(abs(float(x[k])), 1.0)
-            np.testing.assert_allclose(J_fwd[:, k], fd, rtol=1e-6, atol=1e-7 * scale, err_msg=f"k={k}, e={e}, n={n}")
-    # second derivatives in the exponents, where the β-products are most curved
-    vol = jax.jit(lambda e, n: sq.ellipsoid_volume(a, e, n) + sq.toroid_volume(a, al, e, n))
-    check_grads(vol, (0.7, 1.3), order=2, modes=("rev",), eps=1e-4)
-    H = jax.hessian(vol, (0, 1))(0.0, 0.0)  # at the block: one-sided differences of the gradient
-    g = jax.grad(vol, (0, 1))
-    for i in range(2):
+            scale = float(np.max(np.abs(f0[p]))) / max(abs(float(X[p, k])), 1.0)
+            np.testing.assert_allclose(J_fwd[p][:, k], fd, rtol=1e-6, atol=1e-7 * scale, err_msg=f"k={k}, e={e}, n={n}")
+    # second derivatives in the exponents: the gradient at (e, n) + c h2 e_j, c = 0, 1, -1, 2
+    h2 = 1e-4
+    base = np.array([[0.7, 1.3], [0.0, 0.0]])
+    offsets = np.array([0.0, 1.0, -1.0, 2.0])[:, None, None] * h2 * np.eye(2)[None]  # (c, j, 2)
+    P = base[:, None, None, :] + offsets[None]  # (point, c, j, 2)
+    G = np.asarray(_volumes_grad_at(jnp.asarray(P.reshape(-1, 2)))).reshape(P.shape)  # (point, c, j, i)
+    H_fwd_rev, H_rev_rev = (np.asarray(H) for H in _volumes_hessians_at(jnp.asarray(base)))
+    np.testing.assert_allclose(H_fwd_rev, H_rev_rev, rtol=1e-12, atol=1e-12)
+    for p in range(2):
         for j in range(2):
-            step = [0.0, 0.0]
-            step[j] = 1e-4
-            fd = (-3 * g(0.0, 0.0)[i] + 4 * g(*step)[i] - g(*(2 * s for s in step))[i]) / 2e-4
-            np.testing.assert_allclose(H[i][j], fd, rtol=1e-5, atol=1e-6)
+            if p == 0:  # generic point: central differences
+                fd = (G[p, 1, j] - G[p, 2, j]) / (2 * h2)
+            else:  # the block: one-sided, O(h²)
+                fd = (-3 * G[p, 0, j] + 4 * G[p, 1, j] - G[p, 3, j]) / (2 * h2)
+            np.testing.assert_allclose(H_fwd_rev[p][:, j], fd, rtol=1e-5, atol=1e-6, err_msg=f"point {p}, j={j}")
 
 
 # --------------------------------------------------------------------------------------------------
