@@ -31,6 +31,7 @@ claims:
     status: confirmed
     tests:
       - tests/numerical/test_pixelflip.py::test_the_four_bit_failure_of_0x85_and_its_correction
+      - tests/numerical/test_pixelflip.py::test_docstring_theorem_top_bit_is_necessary_not_sufficient
       - tests/numerical/test_pixelflip.py::test_full_complement_maps_127_to_128_and_frac_fixed_points
     section: The maths
   - id: ii-6-involution
@@ -63,7 +64,7 @@ claims:
     source: gem
     claim: "x xor 0x85 complements the topmost bit of one-, four- or eight-bit pixels without knowledge of the precision."
     status: refuted
-    correction: "0x85 holds bits 7, 2, 0: the top bits of 1-, 3- and 8-bit pixels. On 4-bit pixels it is p ^ 5, moving some pixels by only 3 of 15 levels; 0x89 (bits 7, 3, 0) does what the text says."
+    correction: "0x85 holds bits 7, 2, 0: the top bits of 1-, 3- and 8-bit pixels. On 4-bit pixels it is p ^ 5, moving some pixels by only 3 of 15 levels; 0x89 (bits 7, 3, 0) does what the text says, and of all 255 byte constants it alone has the largest worst move over depths 1, 4 and 8 (7 of 15 levels at depth 4)."
     tests:
       - tests/numerical/test_pixelflip.py::test_top_bits_covered_printed_vs_corrected
       - tests/numerical/test_pixelflip.py::test_the_four_bit_failure_of_0x85_and_its_correction
@@ -81,9 +82,10 @@ claims:
     source: gem
     claim: "Three copies of hex 85 also introduce a toggle at bit 12, useful for extended monochrome precision."
     status: refuted
-    correction: "0x858585 sets bits 0, 2, 7, 8, 10, 15, 16, 18, 23 (none is the top bit of a 12-bit pixel); 0x898989 has it (bit 11 counted from 0)."
+    correction: "0x858585 sets bits 0, 2, 7, 8, 10, 15, 16, 18, 23 (none is the top bit of a 12-bit pixel, and bit 12 counted from 0 is in neither triple); on a 12-bit pixel 0x858585 moves some pixels by only 635 of 4095 levels. 0x898989 has the twelfth bit (bit 11 counted from 0) and moves every 12-bit pixel by at least 1655."
     tests:
       - tests/numerical/test_pixelflip.py::test_top_bits_covered_printed_vs_corrected
+      - tests/numerical/test_pixelflip.py::test_the_four_bit_failure_of_0x85_and_its_correction
     section: Errata
   - id: ii-6-subcubes
     page: 78

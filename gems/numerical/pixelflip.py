@@ -3,8 +3,10 @@
 A highlight (a selection rectangle, a cursor) needs a *reversal* ``F`` of pixel values with two properties:
 ``F(F(p)) = p`` (drawing it twice erases it) and ``F(p)`` never close to ``p`` (the highlighted pixel is always
 visibly different). Exclusive-or with a constant ``C != 0`` is always an involution without fixed points; the
-displacement ``|F(p) - p|`` is at least half the range exactly when ``C`` toggles the pixel's top bit, and then
-the unit interval's two halves swap without mirroring, ``p -> p + 1/2 (mod 1)`` (:func:`flip_unit`).
+smallest displacement ``min_p |F(p) - p|`` is ``2^(i+1) - C`` for ``C``'s top set bit ``i`` (within the pixel). So
+toggling the pixel's top bit is *necessary* for a move of more than about a quarter of the range, but not
+sufficient: every further bit of ``C`` costs its own value (``0xFF`` moves 127 to 128), and only the top bit alone,
+``p -> p + 1/2 (mod 1)`` on the unit interval (:func:`flip_unit`), reaches half.
 
 The gem wants one constant for every pixel depth, unknown to the program: ``0x85`` for monochrome pixels
 (:func:`bwpixflip`), ``0x858585`` for packed RGB (:func:`pixelflip`), ``0x8585`` to leave the blue byte alone
@@ -28,7 +30,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from gems._validate import as_float
+from gems._validate import as_float, check_values
 
 __all__ = [
     "BWPIXFLIP",
@@ -58,16 +60,19 @@ _UNSIGNED = (jnp.uint8, jnp.uint16, jnp.uint32)
 
 
 def _check_pixels(x):
-    x = jnp.asarray(x)
-    if x.dtype not in [jnp.dtype(d) for d in _UNSIGNED]:
+    # look at the dtype *before* jnp.asarray: without x64 it would silently narrow uint64 to uint32
+    dt = x.dtype if hasattr(x, "dtype") else jnp.asarray(x).dtype
+    if np.dtype(dt) not in [np.dtype(d) for d in _UNSIGNED]:
         raise ValueError(
-            f"pixels must be an unsigned integer array (uint8, uint16 or uint32), got dtype {x.dtype}; "
+            f"pixels must be an unsigned integer array (uint8, uint16 or uint32), got dtype {dt}; "
             "use flip_unit for float images"
         )
-    return x
+    return jnp.asarray(x)
 
 
 def _check_const(const):
+    if isinstance(const, jax.core.Tracer):
+        raise ValueError("const must be a static Python int, not a traced value: close over it under jit")
     if isinstance(const, bool) or not isinstance(const, (int, np.integer)) or not 0 <= const < 2**32:
         raise ValueError(f"const must be an int in [0, 2**32), got {const!r}")
     return int(const)
@@ -86,7 +91,8 @@ def pixelflip(x, const: int = PIXELFLIP):
     x : unsigned integer array, any shape (uint8, uint16, uint32)
         Pixel values; a narrower dtype sees only the low bits of ``const`` (as a hardware write mask would).
     const : int in [0, 2**32)
-        The toggle mask; default the gem's 0x858585.
+        The toggle mask; default the gem's 0x858585. A static Python (or NumPy) int: under ``jit`` close over it
+        (a traced ``const`` raises ``ValueError``). ``x`` may be traced; the function is jit- and vmap-able.
 
     Returns
     -------
@@ -142,6 +148,8 @@ def top_bits_covered(const: int, max_bits: int = 32) -> tuple[int, ...]:
     (1, 3, 8)
     """
     const = _check_const(const)
+    if isinstance(max_bits, bool) or not isinstance(max_bits, (int, np.integer)) or not 1 <= max_bits <= 32:
+        raise ValueError(f"max_bits must be an int in [1, 32], got {max_bits!r}")
     return tuple(d for d in range(1, max_bits + 1) if const >> (d - 1) & 1)
 
 
@@ -150,8 +158,10 @@ def min_displacement(const: int, bits):
 
     Only the low ``bits`` bits of ``const`` act on a ``bits``-deep pixel. Toggling bits ``i_1 > i_2 > ...``
     changes ``p`` by ``±2^{i_1} ± 2^{i_2} ± ...``, each sign chosen by ``p``'s own bit, so the worst pixel moves
-    by ``2^{i_1} - (2^{i_2} + ...) = 2^{i_1 + 1} - C`` where ``C`` is the masked constant: at least half the range
-    if and only if ``i_1 = bits - 1``. (The tests check this closed form exhaustively for depths 1 to 16.)
+    by ``2^{i_1} - (2^{i_2} + ...) = 2^{i_1 + 1} - C`` where ``C`` is the masked constant. Without the top bit
+    (``i_1 < bits - 1``) that is at most ``2^(bits-2)``, about a quarter of the range; with it, it is
+    ``2^bits - C``, which is half the range only for ``C = 2^(bits-1)`` alone and 1 level for ``C = 2^bits - 1``.
+    (The tests check this closed form exhaustively for depths 1 to 16.)
 
     Parameters
     ----------
@@ -202,10 +212,22 @@ def flip_unit(p, mode: str = "xor_top", c=0.0):
     Returns
     -------
     float array of the shape and float dtype of ``p``. Piecewise linear with slope +1 (xor_top) or -1; the jump
-    of xor_top sits at 1/2, that of frac at ``p = c``. Values outside the interval are not checked under jit
-    (frac wraps them, xor_top shifts them by 1/2).
+    of xor_top sits at 1/2, that of frac at ``p = c``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown mode, and, when called eagerly, for ``p`` outside [0, 1) (xor_top, frac) or [0, 1]
+        (complement) -- 8-bit levels such as 200 are not intensities: divide by 256 first -- and for ``c``
+        outside [0, 1). Under ``jit`` values cannot be seen and are not checked: frac wraps ``p`` modulo 1,
+        xor_top shifts it by 1/2 (1.7 gives 1.2, no longer an involution), complement mirrors it. NaN propagates.
     """
     if mode not in ("xor_top", "complement", "frac"):
         raise ValueError(f"mode must be 'xor_top', 'complement' or 'frac', got {mode!r}")
     p = as_float(p, "p")
+    if mode == "complement":
+        check_values(lambda a: (a >= 0) & (a <= 1), p, "p must lie in [0, 1] for the complement")
+    else:
+        check_values(lambda a: (a >= 0) & (a < 1), p, f"p must lie in [0, 1) for {mode} (levels: divide by 2^bits)")
+    check_values(lambda a: (a >= 0) & (a < 1), c, f"c must lie in [0, 1), got {c!r}")
     return _flip_unit(p, jnp.asarray(c, p.dtype), mode)

@@ -75,6 +75,12 @@ def test_the_four_bit_failure_of_0x85_and_its_correction():
     np.testing.assert_allclose(d85, [1.0, 3 / 7, 3 / 15, 123 / 255])
     assert d85[2] < 0.25  # a 4-bit pixel moves by as little as 3 levels of 15
     assert (d89 > 0.45).all()
+    # 0x89 is not just a fix that fits the text: of all 255 byte constants it alone has the largest worst move
+    worst = {c: pf.min_displacement(c, [1, 4, 8]).min() for c in range(1, 256)}
+    assert [c for c, v in worst.items() if v == max(worst.values())] == [0x89] and worst[0x89] == 7 / 15
+    # the 'bit 12' consequence: on a 12-bit pixel the printed triple moves some pixels by 635 of 4095 levels
+    assert round(pf.min_displacement(pf.PIXELFLIP, 12) * 4095) == 635
+    assert round(pf.min_displacement(pf.CORRECTED_RGB, 12) * 4095) == 1655
     # the top bit is necessary for a displacement of half the range, and alone it is exactly half
     for d in range(1, 17):
         for const in range(1, 2**d, max(1, 2**d // 97)):
@@ -160,12 +166,25 @@ def test_bad_inputs():
 
 
 def test_every_24_bit_packed_pixel_for_both_rgb_macros():
-    """All 2^24 packed RGB pixels in one call per constant: involution, no fixed pixel, per-channel moves."""
-    x = jnp.arange(2**24, dtype=jnp.uint32)
-    for const, moves in ((pf.PIXELFLIP, [123, 123, 123]), (pf.PIXELFLIP2, [123, 123, 0]), (pf.CORRECTED_RGB, [119, 119, 119])):
-        f = pf.pixelflip(x, const)
-        assert bool((pf.pixelflip(f, const) == x).all()) and bool((f != x).all())
-        d = jnp.abs(pf.unpack_rgb(f).astype(jnp.int16) - pf.unpack_rgb(x).astype(jnp.int16)).min(axis=0)
+    """All 2^24 packed RGB pixels: involution, no fixed pixel, per-channel moves, in one fused jitted call.
+
+    The pixels are generated inside the jit (no 64 MB transfer) and the three constants share one compilation;
+    run eagerly, the same checks cost about three times the CPU time.
+    """
+    consts = (pf.PIXELFLIP, pf.PIXELFLIP2, pf.CORRECTED_RGB)
+
+    @jax.jit
+    def check():
+        x = jnp.arange(2**24, dtype=jnp.uint32)
+        out = []
+        for const in consts:
+            f = pf.pixelflip(x, const)
+            d = jnp.abs(pf.unpack_rgb(f).astype(jnp.int16) - pf.unpack_rgb(x).astype(jnp.int16)).min(axis=0)
+            out.append((jnp.all(pf.pixelflip(f, const) == x), jnp.all(f != x), d))
+        return out
+
+    for (inv, moved, d), moves in zip(check(), ([123, 123, 123], [123, 123, 0], [119, 119, 119])):
+        assert bool(inv) and bool(moved)
         assert np.asarray(d).tolist() == moves
 
 
@@ -178,3 +197,37 @@ def test_no_constant_serves_depths_1_to_8_with_a_quarter_and_newman_sproull_fixe
     assert max(pf.min_displacement(c, np.arange(1, 5)).min() for c in range(1, 16)) < 0.25
     p = np.arange(256)
     assert np.flatnonzero((76 - p) % 256 == p).tolist() == [38, 166]
+
+
+def test_bad_values_refused_outside_jit_and_documented_inside():
+    # uint64 pixels were silently truncated to uint32 (x64 off): refuse them before any conversion
+    with pytest.raises(ValueError, match="unsigned integer"):
+        pf.pixelflip(np.array([2**32 + 5], np.uint64))
+    with pytest.raises(ValueError, match="static"):  # the constant is a Python int, not a traced value
+        jax.jit(lambda x, c: pf.pixelflip(x, c))(jnp.arange(3, dtype=jnp.uint32), 5)
+    # intensities outside the unit interval are not an intensity: xor_top(1.7) = 1.2 is not an involution
+    for bad in ([0.2, 1.7], [-0.3], [0.0, 1.0]):
+        with pytest.raises(ValueError, match=r"\[0, 1\)"):
+            pf.flip_unit(jnp.array(bad), "xor_top")
+    with pytest.raises(ValueError, match=r"\[0, 1\]"):
+        pf.flip_unit(np.array([0, 200], np.uint8), "complement")  # 8-bit levels, not intensities
+    with pytest.raises(ValueError, match="c must"):
+        pf.flip_unit(jnp.array([0.2]), "frac", 1.5)
+    with pytest.raises(ValueError, match="max_bits"):
+        pf.top_bits_covered(0x85, 0)
+    # inside jit values cannot be seen: the documented results, NaN propagating
+    y = jax.jit(lambda p: pf.flip_unit(p, "xor_top"))(jnp.array([1.7, jnp.nan]))
+    np.testing.assert_allclose(np.asarray(y)[0], 1.2, atol=1e-6)
+    assert np.isnan(np.asarray(y)[1])
+    assert np.asarray(pf.flip_unit(jnp.array([1.0]), "complement")).tolist() == [0.0]  # complement takes [0, 1]
+
+
+def test_docstring_theorem_top_bit_is_necessary_not_sufficient():
+    """Holding the top bit is necessary for a move near half the range, not sufficient: 0xFF moves 127 by 1."""
+    assert 8 in pf.top_bits_covered(0xFF) and pf.min_displacement(0xFF, 8) == 1 / 255
+    for d in range(2, 11):
+        c = np.arange(1, 2**d)
+        best_without = max(pf.min_displacement(int(k), d) for k in c[c < 2 ** (d - 1)])
+        assert best_without <= 2 ** (d - 2) / (2**d - 1)  # without the top bit: at most about a quarter
+        half = [int(k) for k in c if pf.min_displacement(int(k), d) >= 0.5]
+        assert half == [2 ** (d - 1)]  # only the top bit alone reaches half the range

@@ -340,7 +340,7 @@ def test_gradients(x64):
     times, M, _, _ = _keys()
     t = jnp.linspace(0.05, 2.95, N)  # no key time among them: the derivative in t jumps there
     top = M[:, :3, :]  # the last row (0, 0, 0, 1) is not a free parameter
-    check_grads(lambda m, s: kf.interpolate(times, m, s, constant_speed=True), (top, t), order=1, modes=["fwd"])
+    check_grads(jax.jit(lambda m, s: kf.interpolate(times, m, s, constant_speed=True)), (top, t), order=1, modes=["fwd"])
 
 
 # ------------------------------------------------------------------ bad inputs
