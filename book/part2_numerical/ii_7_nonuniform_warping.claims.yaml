@@ -179,6 +179,7 @@ claims:
     tests:
       - tests/numerical/test_warp.py::test_frame_orthonormal_right_handed_and_never_degenerate
       - tests/numerical/test_warp.py::test_to_world_turns_the_lobe_about_psi
+      - tests/numerical/test_warp.py::test_frame_of_a_huge_or_tiny_float32_vector
     section: Directions about an arbitrary axis
   - id: ii-7-misprints
     page: "81-83"

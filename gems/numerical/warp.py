@@ -111,14 +111,25 @@ def _unit(uv, k: int = 2, name: str = "uv") -> jax.Array:
 
 def _param(x, name: str, ok=None, what: str = "") -> jax.Array:
     x = as_float(x, name)
-    if ok is not None and is_concrete(x) and x.size:
-        check_values(ok, x, f"{name} must be {what}, got {np.asarray(x)}")
+    if is_concrete(x) and x.size:
+        if not np.all(np.isfinite(np.asarray(x))):
+            raise ValueError(f"{name} must be finite{' and ' + what if what else ''}, got {np.asarray(x)}")
+        if ok is not None:
+            check_values(ok, x, f"{name} must be {what}, got {np.asarray(x)}")
     return x
+
+
+def _check_span(lo, hi, name_lo: str, name_hi: str) -> None:
+    # an angular range wider than a full turn covers points twice: the stated density would be wrong
+    if is_concrete(lo, hi) and np.any(np.asarray(hi) - np.asarray(lo) > _TWO_PI * (1 + 1e-12)):
+        raise ValueError(f"{name_hi} - {name_lo} must be at most 2 pi, got {np.asarray(hi) - np.asarray(lo)}")
 
 
 def _concrete_pair(lo, hi, name_lo: str, name_hi: str) -> None:
     if is_concrete(lo, hi):
         a, b = np.asarray(lo), np.asarray(hi)
+        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+            raise ValueError(f"{name_lo} and {name_hi} must be finite, got {name_lo} = {a}, {name_hi} = {b}")
         if not np.all(a < b):
             raise ValueError(f"{name_lo} must be smaller than {name_hi}, got {name_lo} = {a}, {name_hi} = {b}")
 
@@ -254,7 +265,7 @@ def annulus_sector(uv, r1, r2, theta1, theta2) -> jax.Array:
     ----------
     uv : array_like, shape ``(..., 2)``, values in ``[0, 1]``
     r1, r2 : float, ``0 ≤ r1 < r2``
-    theta1, theta2 : float (radians), ``theta1 < theta2``
+    theta1, theta2 : float (radians), ``theta1 < theta2 ≤ theta1 + 2π``
 
     Returns
     -------
@@ -266,6 +277,7 @@ def annulus_sector(uv, r1, r2, theta1, theta2) -> jax.Array:
     r2, theta1, theta2 = as_float(r2, "r2"), as_float(theta1, "theta1"), as_float(theta2, "theta2")
     _concrete_pair(r1, r2, "r1", "r2")
     _concrete_pair(theta1, theta2, "theta1", "theta2")
+    _check_span(theta1, theta2, "theta1", "theta2")
     r = jnp.sqrt(r1 * r1 + uv[..., 1] * (r2 * r2 - r1 * r1))
     return _polar(r, theta1 + uv[..., 0] * (theta2 - theta1))
 
@@ -352,7 +364,7 @@ def sphere_sector(uv, theta1, theta2, phi1, phi2) -> jax.Array:
     ----------
     uv : array_like, shape ``(..., 2)``, values in ``[0, 1]``
     theta1, theta2 : float, ``0 ≤ θ1 < θ2 ≤ π`` (polar angle from +z)
-    phi1, phi2 : float, ``φ1 < φ2`` (azimuth from +x; ``φ2 − φ1 = 2π`` for a full zone)
+    phi1, phi2 : float, ``φ1 < φ2 ≤ φ1 + 2π`` (azimuth from +x; ``φ2 − φ1 = 2π`` for a full zone)
 
     Returns
     -------
@@ -364,6 +376,7 @@ def sphere_sector(uv, theta1, theta2, phi1, phi2) -> jax.Array:
     phi1, phi2 = as_float(phi1, "phi1"), as_float(phi2, "phi2")
     _concrete_pair(theta1, theta2, "theta1", "theta2")
     _concrete_pair(phi1, phi2, "phi1", "phi2")
+    _check_span(phi1, phi2, "phi1", "phi2")
     if is_concrete(theta1, theta2) and (np.any(np.asarray(theta1) < 0) or np.any(np.asarray(theta2) > math.pi + 1e-12)):
         raise ValueError(f"the polar angles must lie in [0, pi], got theta1 = {np.asarray(theta1)}, theta2 = {np.asarray(theta2)}")
     c1, c2 = jnp.cos(theta1), jnp.cos(theta2)
@@ -456,6 +469,8 @@ def triangle(uv, a0, a1, a2) -> jax.Array:
     a0, a1, a2 = (as_float(a, n) for a, n in ((a0, "a0"), (a1, "a1"), (a2, "a2")))
     if not (a0.shape == a1.shape == a2.shape and a0.ndim == 1):
         raise ValueError(f"the vertices must be three vectors of the same shape (d,), got {a0.shape}, {a1.shape}, {a2.shape}")
+    if is_concrete(a0, a1, a2) and not all(np.all(np.isfinite(np.asarray(a))) for a in (a0, a1, a2)):
+        raise ValueError("the vertices must be finite")
     return a0 + st[..., :1] * (a1 - a0) + st[..., 1:] * (a2 - a0)
 
 
@@ -529,6 +544,8 @@ def conditional_2d(density: Callable, uv, box=(0.0, 1.0, 0.0, 1.0), rule: str = 
     ----------
     density : callable ``f(x, y)``
         Non-negative, elementwise on broadcast arrays, written with ``jax.numpy``; need not be normalised.
+        It is not checked: a negative density gives points that are not from any law, and a density
+        that vanishes on the whole box gives NaN.
     uv : array_like, shape ``(..., 2)``, values in ``[0, 1]``
     box : (a, b, c, d)
         The domain ``[a, b] × [c, d]`` (Python floats).
@@ -557,14 +574,17 @@ def conditional_2d(density: Callable, uv, box=(0.0, 1.0, 0.0, 1.0), rule: str = 
     if rule not in ("correct", "book"):
         raise ValueError(f"rule must be 'correct' or 'book', got {rule!r}")
     box = tuple(float(t) for t in box)
-    if len(box) != 4 or not (box[0] < box[1] and box[2] < box[3]):
-        raise ValueError(f"box must be (a, b, c, d) with a < b and c < d, got {box}")
+    if len(box) != 4 or not (np.all(np.isfinite(box)) and box[0] < box[1] and box[2] < box[3]):
+        raise ValueError(f"box must be (a, b, c, d), finite, with a < b and c < d, got {box}")
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 1:
+        raise ValueError(f"order must be a positive integer, got {order!r}")
     return _conditional_2d(density, _unit(uv), box, rule, int(order))
 
 
 def _clip(x, lo, hi):
-    # like jnp.clip, but with derivative 1 (not 1/2) where x sits exactly on a bound
-    return jnp.where(x < lo, lo, jnp.where(x > hi, hi, x))
+    # the value clipped to [lo, hi], the derivative always that of x (straight through): the Newton step's
+    # implicit-function derivative stays right when rounding puts x a hair outside the box at u or v = 0 or 1
+    return x + jax.lax.stop_gradient(jnp.clip(x, lo, hi) - x)
 
 
 @partial(jax.jit, static_argnums=(0, 2, 3, 4))
@@ -649,13 +669,22 @@ def frame_from_w(psi) -> jax.Array:
     -----
     ``t`` is never parallel to ``w``: the changed component has ``|w_k| ≤ 1/√3 < 1``, and if ``t = λw``
     the untouched components force ``λ = 1`` (some of them are non-zero since ``|w_k| < 1``), hence
-    ``w_k = 1``, a contradiction. Right-handed: ``u × v = u × (w × u) = w``. ``ψ = 0`` raises when
-    concrete and gives NaN under ``jit``.
+    ``w_k = 1``, a contradiction. Right-handed: ``u × v = u × (w × u) = w``. ``ψ`` is scaled by its
+    largest component before it is normalised, so any finite non-zero ψ works in float32 too. ``ψ = 0``
+    or a non-finite ψ raises when concrete and gives NaN under ``jit``.
     """
     psi = as_float(psi, "psi")
     check_trailing_shape(psi, (3,), "psi")
-    if is_concrete(psi) and psi.size and np.any(np.linalg.norm(np.asarray(psi), axis=-1) == 0):
-        raise ValueError("psi must be a non-zero vector")
+    if is_concrete(psi) and psi.size:
+        a = np.asarray(psi)
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"psi must be finite, got {a if a.ndim == 1 else 'non-finite entries'}")
+        if np.any(np.all(a == 0, axis=-1)):
+            raise ValueError("psi must be a non-zero vector")
+    # scale by the largest component first: |psi| neither overflows (1e30 in float32) nor underflows
+    # (in two factors 1/√m: XLA divides by multiplying with a reciprocal, and 1/3e38 is subnormal in float32)
+    s = jax.lax.rsqrt(jnp.max(jnp.abs(psi), axis=-1, keepdims=True))
+    psi = (psi * s) * s
     w = psi / jnp.linalg.norm(psi, axis=-1, keepdims=True)
     k = jnp.argmin(jnp.abs(w), axis=-1)
     t = jnp.where(jax.nn.one_hot(k, 3, dtype=bool), 1.0, w)
@@ -678,13 +707,28 @@ def to_world(dirs, psi) -> jax.Array:
 
 
 def _jac(fn, uv):
+    # the Jacobian and the value of fn at each point, from one trace of fn (the value rides along as aux)
     uv = jnp.asarray(uv)
     flat = uv.reshape(-1, uv.shape[-1])
-    jac = jax.vmap(jax.jacfwd(lambda p: fn(p[None])[0]))(flat)
-    return jac, uv.shape[:-1]
+
+    def one(p):
+        y = fn(p[None])[0]
+        return y, y
+
+    jac, val = jax.vmap(jax.jacfwd(one, has_aux=True))(flat)
+    return jac, uv.shape[:-1], val.reshape(uv.shape[:-1] + val.shape[-1:])
 
 
-def area_factor(fn: Callable, uv) -> jax.Array:
+def _det(m):
+    # closed-form determinants of 2 x 2 and 3 x 3 matrices (much cheaper to compile than an LU factorisation)
+    if m.shape[-2:] == (2, 2):
+        return m[..., 0, 0] * m[..., 1, 1] - m[..., 0, 1] * m[..., 1, 0]
+    if m.shape[-2:] == (3, 3):
+        return jnp.sum(m[..., 0] * jnp.cross(m[..., 1], m[..., 2]), axis=-1)
+    return jnp.linalg.det(m)
+
+
+def area_factor(fn: Callable, uv, with_value: bool = False):
     """The local volume scale ``√det(JᵀJ)`` of a warp ``fn`` at the points ``uv`` (``|det J|`` for square J).
 
     Parameters
@@ -696,11 +740,15 @@ def area_factor(fn: Callable, uv) -> jax.Array:
     -------
     jax.Array, shape ``(...)``. By the change of variables, a warp produces the density ``p`` (per unit
     of area, volume or solid angle of its image) exactly when ``area_factor(fn, uv) · p(fn(uv)) = 1``.
+    With ``with_value=True``, the pair ``(factor, fn(uv))``, both from one trace of ``fn`` (half the
+    compilation of calling ``fn`` again).
     """
-    jac, batch = _jac(fn, uv)
+    jac, batch, val = _jac(fn, uv)
     if jac.shape[-2] == jac.shape[-1]:
-        return jnp.abs(jnp.linalg.det(jac)).reshape(batch)
-    return jnp.sqrt(jnp.linalg.det(jnp.swapaxes(jac, -1, -2) @ jac)).reshape(batch)
+        fac = jnp.abs(_det(jac)).reshape(batch)
+    else:
+        fac = jnp.sqrt(_det(jnp.swapaxes(jac, -1, -2) @ jac)).reshape(batch)
+    return (fac, val) if with_value else fac
 
 
 def distortion(fn: Callable, uv) -> jax.Array:
@@ -709,9 +757,15 @@ def distortion(fn: Callable, uv) -> jax.Array:
     1 for a conformal (shape-preserving) map; the polar disk map reaches ``1/(4πv)`` near the centre,
     the concentric map stays below about 2.43. Shape ``(...)`` for ``uv`` of shape ``(..., 2)``.
     """
-    jac, batch = _jac(fn, uv)
-    s = jnp.linalg.svd(jac, compute_uv=False)
-    return (s[..., 0] / s[..., -1]).reshape(batch)
+    jac, batch, _ = _jac(fn, uv)
+    if jac.shape[-1] != 2:
+        s = jnp.linalg.svd(jac, compute_uv=False)
+        return (s[..., 0] / s[..., -1]).reshape(batch)
+    # σ² are the eigenvalues of the 2 x 2 Gram matrix [[a, b], [b, c]]: σ_max/σ_min = λ_max/√det
+    g = jnp.swapaxes(jac, -1, -2) @ jac
+    a, b, c = g[..., 0, 0], g[..., 0, 1], g[..., 1, 1]
+    lam = 0.5 * (a + c) + jnp.sqrt(0.25 * (a - c) ** 2 + b * b)
+    return (lam / jnp.sqrt(a * c - b * b)).reshape(batch)
 
 
 # --------------------------------------------------------------------------------------------
@@ -730,6 +784,8 @@ def ks_test(x, cdf: Callable, name: str = "ks", alpha: float | None = None):
     from gems import stats
 
     alpha = stats.ALPHA if alpha is None else alpha
+    if np.size(x) == 0:
+        raise ValueError("ks_test needs a non-empty sample")
     r = st.kstest(np.asarray(x, np.float64).ravel(), cdf)
     return stats.StatResult(name, float(r.statistic), float(r.pvalue), alpha, int(np.size(x)), "KS vs the stated CDF")
 
@@ -749,6 +805,8 @@ def grid_chi2_test(coords, bins: int = 8, name: str = "chi2", alpha: float | Non
     alpha = stats.ALPHA if alpha is None else alpha
     c = np.asarray(coords, np.float64)
     c = c.reshape(len(c), -1)
+    if not (c.size and np.all((c >= 0) & (c <= 1))):  # NaN fails the comparison too
+        raise ValueError("grid_chi2_test needs a non-empty array of coordinates in [0, 1] (map the points through the CDFs first)")
     n, k = c.shape
     idx = np.clip(np.floor(c * bins).astype(np.int64), 0, bins - 1)
     flat = np.ravel_multi_index(tuple(idx.T), (bins,) * k)

@@ -42,7 +42,7 @@ WARPS = {
     "sphere": (W.sphere, W.sphere_pdf, 2, CENTRE + [(0.5, 0.0), (0.5, 1.0)]),
     "sector": (lambda p: W.sphere_sector(p, *SECTOR), lambda x: W.sphere_sector_pdf(x, *SECTOR), 2, CENTRE + EDGES),
     "ball": (lambda p: W.ball(p, 1.5), lambda x: W.ball_pdf(x, 1.5), 3, [(0.5, 0.5, 0.5), (0.5, 0.0, 1.0), (0.5, 1.0, 0.5)]),
-    "conditional": (lambda p: W.conditional_2d(lambda x, y: x * x + y * y, p), lambda q: 1.5 * (q[..., 0] ** 2 + q[..., 1] ** 2), 2, CENTRE + EDGES),
+    "conditional": (lambda p: W.conditional_2d(lambda x, y: x * x + y * y, p, order=4), lambda q: 1.5 * (q[..., 0] ** 2 + q[..., 1] ** 2), 2, CENTRE + EDGES),
 }
 
 
@@ -67,7 +67,7 @@ def test_change_of_variables_by_jacfwd(name, x64):
     fn, pdf, k, structured = WARPS[name]
     rng = np.random.default_rng(1)
     pts = np.concatenate([rng.uniform(0.001, 0.999, (32, k)), np.array(structured, np.float64)])
-    check = jax.jit(lambda p: W.area_factor(fn, p) * pdf(fn(p)))
+    check = jax.jit(lambda p: (lambda fac, x: fac * pdf(x))(*W.area_factor(fn, p, with_value=True)))
     prod = np.asarray(check(jnp.asarray(pts)))
     np.testing.assert_allclose(prod, 1.0, atol=1e-9, err_msg=name)
 
@@ -78,12 +78,13 @@ def test_the_naive_disk_and_the_book_rule_fail_the_jacobian_check(x64):
     assert np.abs(naive - 1).max() > 0.5  # the area factor is 2 pi v, not pi
     np.testing.assert_allclose(naive, 2 * np.asarray(pts[:, 1]), rtol=1e-12)
     f = lambda x, y: x * x + y * y
-    book = lambda p: W.conditional_2d(f, p, rule="book")
-    prod = np.asarray(jax.jit(lambda p: W.area_factor(book, p) * 1.5 * jnp.sum(book(p) ** 2, -1))(pts))
+    book = lambda p: W.conditional_2d(f, p, rule="book", order=4)  # 4 Gauss-Legendre nodes: exact for these polynomials
+    prod = np.asarray(jax.jit(lambda p: (lambda fac, x: fac * 1.5 * jnp.sum(x**2, -1))(*W.area_factor(book, p, with_value=True)))(pts))
     assert np.abs(prod - 1).max() > 0.05
     # for a separable density the book's rule is right: it gives the same points as the correct one
     g = lambda x, y: (1 + x) * (2 - y) ** 2
-    np.testing.assert_allclose(np.asarray(W.conditional_2d(g, pts, rule="book")), np.asarray(W.conditional_2d(g, pts)), atol=1e-12)
+    both = jax.jit(lambda p: [W.conditional_2d(g, p, rule=r, order=4) for r in ("book", "correct")])(pts)
+    np.testing.assert_allclose(np.asarray(both[0]), np.asarray(both[1]), atol=1e-12)
 
 
 def test_counterexample_in_exact_rationals():
@@ -123,7 +124,7 @@ def test_book_conditional_counterexample_x_plus_y(x64):
     # so v = 5/12 (correct rule) and v = 3/8 (printed rule) must both land on y = 1/2
     f = lambda x, y: x + y
     uv = jnp.array([[1.0, 5 / 12], [1.0, 3 / 8]])
-    good, book = np.asarray(W.conditional_2d(f, uv)), np.asarray(W.conditional_2d(f, uv, rule="book"))
+    good, book = (np.asarray(W.conditional_2d(f, uv, rule=r, order=4)) for r in ("correct", "book"))
     np.testing.assert_allclose([good[0, 1], book[1, 1]], 0.5, atol=1e-12)
     np.testing.assert_allclose([good[0, 0], book[1, 0]], 1.0, atol=1e-12)
     assert abs(good[1, 1] - 0.5) > 0.02 and abs(book[0, 1] - 0.5) > 0.02
@@ -281,7 +282,7 @@ def test_conditional_method_correct_passes_book_rule_fails():
     f = lambda x, y: x * x + y * y
     uv = uniform(21, n=8000)
     for rule, ok in (("correct", True), ("book", False)):
-        xy = np.asarray(W.conditional_2d(f, uv, rule=rule), np.float64)
+        xy = np.asarray(W.conditional_2d(f, uv, rule=rule, order=4), np.float64)
         x, y = xy.T
         coords = np.stack([(x**3 + x) / 2, (x * x * y + y**3 / 3) / (x * x + 1 / 3)], 1)
         p = chi2_p(coords, bins=6)
@@ -345,7 +346,7 @@ def test_check_grads_at_structured_points(x64):
     pt = jnp.array([[0.5, 0.5], [0.3, 0.8]])
     check_grads(jax.jit(lambda p, n: W.phong(p, n)), (pt, 2.0), order=1, modes=["fwd", "rev"], eps=1e-6)
     check_grads(jax.jit(lambda p: W.concentric_disk(p, 1.0)), (jnp.array([[0.2, 0.5], [0.9, 0.7]]),), order=1, eps=1e-6)
-    check_grads(jax.jit(lambda p: W.conditional_2d(lambda x, y: x * x + y * y, p)), (pt,), order=1, modes=["fwd"], eps=1e-6)
+    check_grads(jax.jit(lambda p: W.conditional_2d(lambda x, y: x * x + y * y, p, order=4)), (pt,), order=1, modes=["fwd"], eps=1e-6)
 
 
 def test_gradient_in_n_is_finite_at_the_pole_and_the_horizon():
@@ -461,3 +462,51 @@ def test_bad_inputs_raise():
     # under jit the values cannot be checked: a point outside the square gives NaN or a point off the disk
     out = np.asarray(jax.jit(W.disk)(jnp.array([[0.2, -0.5], [0.2, 4.0]])))
     assert np.isnan(out[0]).all() and np.linalg.norm(out[1]) > 1
+
+
+def test_non_finite_parameters_and_out_of_range_spans_raise():
+    # review: NaN/inf parameters used to give silent NaN/inf points; spans over a full turn a wrong density
+    good = jnp.array([[0.2, 0.3]])
+    for bad in (np.nan, np.inf):
+        with pytest.raises(ValueError, match="radius"):
+            W.disk(good, bad)
+        with pytest.raises(ValueError, match="n must"):
+            W.phong(good, bad)
+        with pytest.raises(ValueError, match="finite"):
+            W.triangle(good, np.zeros(2), np.array([bad, 1.0]), np.ones(2))
+        with pytest.raises(ValueError, match="finite"):
+            W.frame_from_w(jnp.array([bad, 0.0, 1.0]))
+        with pytest.raises(ValueError, match="box"):
+            W.conditional_2d(lambda x, y: x + y, good, box=(0.0, bad, 0.0, 1.0))
+    with pytest.raises(ValueError, match="2 pi"):
+        W.sphere_sector(good, 0.0, 1.0, 0.0, 10.0)
+    with pytest.raises(ValueError, match="2 pi"):
+        W.annulus_sector(good, 0.5, 1.0, 0.0, 10.0)
+    with pytest.raises(ValueError, match="order"):
+        W.conditional_2d(lambda x, y: x + y, good, order=0)
+    with pytest.raises(ValueError, match=r"\[0, 1\]"):
+        W.grid_chi2_test(np.full((100, 2), 1.5))
+    with pytest.raises(ValueError, match=r"\[0, 1\]"):
+        W.grid_chi2_test(np.full((100, 2), np.nan))
+    with pytest.raises(ValueError, match="empty"):
+        W.ks_test(np.array([]), lambda x: x)
+
+
+def test_frame_of_a_huge_or_tiny_float32_vector():
+    # review: |psi| overflowed in float32 for psi ~ 1e30 (NaN frame); scaling by the largest component fixes it
+    for psi in ([1e30, 1e30, 0.0], [3e-37, -2e-37, 1e-37], [0.0, 0.0, 3e38]):
+        r = np.asarray(W.frame_from_w(jnp.asarray(psi, jnp.float32)), np.float64)
+        assert np.all(np.isfinite(r)), psi
+        np.testing.assert_allclose(r.T @ r, np.eye(3), atol=1e-6)
+        np.testing.assert_allclose(r[:, 2], np.asarray(psi) / np.linalg.norm(psi), atol=1e-6)
+
+
+def test_distortion_closed_form_matches_numpy_svd_and_the_polar_formula(x64):
+    # the module's 2 x 2 closed form for sigma_max/sigma_min against numpy's SVD, and the polar map's max(4 pi v, 1/(4 pi v))
+    pts = jnp.asarray(np.random.default_rng(7).uniform(0.05, 0.95, (8, 2)))
+    jac, dist, polar = jax.jit(lambda p: (jax.vmap(jax.jacfwd(lambda q: W.concentric_disk(q[None])[0]))(p),
+                                          W.distortion(W.concentric_disk, p), W.distortion(W.disk, p)))(pts)
+    sv = np.linalg.svd(np.asarray(jac), compute_uv=False)
+    np.testing.assert_allclose(np.asarray(dist), sv[:, 0] / sv[:, 1], rtol=1e-10)
+    v = np.asarray(pts[:, 1])
+    np.testing.assert_allclose(np.asarray(polar), np.maximum(4 * np.pi * v, 1 / (4 * np.pi * v)), rtol=1e-10)
