@@ -207,10 +207,14 @@ def disk(uv, radius=1.0) -> jax.Array:
 
 
 def disk_pdf(xy, radius=1.0) -> jax.Array:
-    """Uniform density of the disk of radius R, ``1/(πR²)`` inside, 0 outside; ``xy`` of shape ``(..., 2)``."""
+    """Uniform density of the disk of radius R, ``1/(πR²)`` inside, 0 outside; ``xy`` of shape ``(..., 2)``.
+
+    ``radius`` must be finite and positive (``ValueError`` outside ``jit``); under ``jit`` it is not checked:
+    a negative radius then gives the density of the disk of radius ``|R|``, 0 gives inf at the origin.
+    """
     xy = as_float(xy, "xy")
     check_trailing_shape(xy, (2,), "xy")
-    radius = as_float(radius, "radius")
+    radius = _param(radius, "radius", lambda r: r > 0, "positive")
     inside = jnp.sum(xy * xy, axis=-1) <= radius * radius * (1 + 4 * jnp.finfo(xy.dtype).eps)
     return jnp.where(inside, 1.0 / (jnp.pi * radius * radius), 0.0).astype(xy.dtype)
 
@@ -327,9 +331,14 @@ def phong(uv, n) -> jax.Array:
 
 
 def phong_pdf(d, n) -> jax.Array:
-    """Phong density ``(n + 1)/(2π) cosⁿθ`` of directions ``d`` (``(..., 3)``, unit) per steradian; 0 below the horizon."""
+    """Phong density ``(n + 1)/(2π) cosⁿθ`` of directions ``d`` (``(..., 3)``, unit) per steradian; 0 below the horizon.
+
+    ``n`` must be finite and ``> −1`` (``ValueError`` otherwise, outside ``jit``); under ``jit`` it is not
+    checked and ``n ≤ −1`` gives a negative or zero "density" (not normalisable).
+    """
     d = as_float(d, "d")
     check_trailing_shape(d, (3,), "d")
+    _param(n, "n", lambda x: x > -1, "greater than -1")  # check only: n keeps its (weak) type below
     z = d[..., 2]
     pos = z > 0
     return jnp.where(pos, (n + 1.0) / _TWO_PI * jnp.where(pos, z, 1.0) ** n, 0.0).astype(d.dtype)
@@ -481,8 +490,19 @@ def _triangle_area(a0, a1, a2):
 
 
 def triangle_pdf(p, a0, a1, a2) -> jax.Array:
-    """``1/area`` for points ``p`` (``(..., d)``) of the triangle (barycentric test with a small tolerance), 0 elsewhere."""
-    p, a0, a1, a2 = (as_float(a) for a in (p, a0, a1, a2))
+    """``1/area`` for points ``p`` (``(..., d)``) of the triangle (barycentric test with a small tolerance), 0 elsewhere.
+
+    The vertices must be three vectors of one shape ``(d,)`` and ``p`` must end in ``d`` (``ValueError``, inside
+    ``jit`` too: shapes are static); finite vertices are checked outside ``jit`` only. A degenerate triangle
+    has no density (the result is then inf or NaN).
+    """
+    p = as_float(p, "p")
+    a0, a1, a2 = (as_float(a, n) for a, n in ((a0, "a0"), (a1, "a1"), (a2, "a2")))
+    if not (a0.shape == a1.shape == a2.shape and a0.ndim == 1):
+        raise ValueError(f"the vertices must be three vectors of the same shape (d,), got {a0.shape}, {a1.shape}, {a2.shape}")
+    check_trailing_shape(p, a0.shape, "p")
+    if is_concrete(a0, a1, a2) and not all(np.all(np.isfinite(np.asarray(a))) for a in (a0, a1, a2)):
+        raise ValueError("the vertices must be finite")
     e1, e2, q = a1 - a0, a2 - a0, p - a0
     g = jnp.array([[jnp.dot(e1, e1), jnp.dot(e1, e2)], [jnp.dot(e1, e2), jnp.dot(e2, e2)]])
     st = jnp.linalg.solve(g, jnp.stack([q @ e1, q @ e2], axis=-1)[..., None])[..., 0]
@@ -510,9 +530,14 @@ def ball(uvw, radius=1.0) -> jax.Array:
 
 
 def ball_pdf(p, radius=1.0) -> jax.Array:
-    """``3/(4πR³)`` inside the ball of radius R, 0 outside (``p``: ``(..., 3)``)."""
+    """``3/(4πR³)`` inside the ball of radius R, 0 outside (``p``: ``(..., 3)``).
+
+    ``radius`` must be finite and positive (``ValueError`` outside ``jit``); under ``jit`` a negative radius
+    gives a negative "density".
+    """
     p = as_float(p, "p")
     check_trailing_shape(p, (3,), "p")
+    _param(radius, "radius", lambda r: r > 0, "positive")  # check only: radius keeps its (weak) type below
     inside = jnp.sum(p * p, -1) <= radius * radius * (1 + 8 * jnp.finfo(p.dtype).eps)
     return jnp.where(inside, 3.0 / (4.0 * math.pi * radius**3), 0.0).astype(p.dtype)
 

@@ -155,10 +155,26 @@ def test_annulus_sector_marginals():
     fr = (r**2 - r1**2) / (r2**2 - r1**2)
     assert ks_p(fr, st.uniform.cdf) > ALPHA and ks_p(th, st.uniform(t1, t2 - t1).cdf) > ALPHA
     assert ks_p((r - r1) / (r2 - r1), st.uniform.cdf) < 1e-10  # a uniform radius is not what it gives
+    # negative controls, the same two tests on wrong warps of the same numbers: r = r1 + v(r2 − r1) (no square
+    # root) and θ = θ1 + u θ2 (the offset forgotten in the span)
+    u, v = np.asarray(uniform(11), np.float64).T
+    r_bad = r1 + v * (r2 - r1)
+    assert ks_p((r_bad**2 - r1**2) / (r2**2 - r1**2), st.uniform.cdf) < ALPHA
+    assert ks_p(t1 + u * t2, st.uniform(t1, t2 - t1).cdf) < ALPHA
 
 
 @pytest.mark.parametrize("n", [0.0, 1.0, 10.0, 100.0])
 def test_phong_lobe_marginals_and_mean(n):
+    """The lobe's law for several exponents, with the power of each test stated.
+
+    Power (N = 20 000, α = 1e-3; the tests see ``z^{n+1}``, so what counts is the relative error in n + 1):
+    the joint χ² (8 × 8 cells) and the KS test reject an error of 10 % in n + 1 with power ≈ 1 (5 %: χ²
+    about one time in two, KS more often; 2.5 %, i.e. a 5 % error in n at n = 1, almost never). The sharper
+    test is on ``t = −(n + 1) log cos θ``, which is Exp(1) for the right exponent and ``(n + 1)/(n' + 1)``
+    times Exp(1) for a wrong n': its mean over 3N points rejects a relative error of 2.5 % in n + 1 with
+    power ≈ 0.997 (this key: 6.5 standard errors), while errors under about 1 % in n + 1 mostly pass
+    unnoticed. Every test has its control below, at the same N and α.
+    """
     d = np.asarray(W.phong(uniform(12), n), np.float64)
     z = d[:, 2]
     phi = np.mod(np.arctan2(d[:, 1], d[:, 0]), 2 * np.pi) / (2 * np.pi)
@@ -168,10 +184,23 @@ def test_phong_lobe_marginals_and_mean(n):
     mean, se = z.mean(), z.std() / math.sqrt(N)
     assert abs(mean - (n + 1) / (n + 2)) < Z_CRIT * se
     np.testing.assert_allclose(np.linalg.norm(d, axis=1), 1, atol=1e-6)
+    u = np.asarray(uniform(12)[:, 0], np.float64)
     # negative control: the exponent without the sin θ of the solid angle, cos θ = (1 − u)^{1/n}
     if 0 < n <= 10:  # (for large n the two exponents are too close to tell apart at this N)
-        u = np.asarray(uniform(12)[:, 0], np.float64)
         assert ks_p((1 - u) ** (1 / n), lambda c: np.clip(c, 0, 1) ** (n + 1)) < 1e-10
+    # negative controls for every test above: the module's warp of the same u with n + 1 off by 10 %
+    z_bad = (1 - u) ** (1 / (1.1 * (n + 1)))
+    assert chi2_p(np.stack([z_bad ** (n + 1), phi], 1)) < ALPHA
+    assert ks_p(z_bad, lambda c: np.clip(c, 0, 1) ** (n + 1)) < ALPHA
+    assert abs(z_bad.mean() - (n + 1) / (n + 2)) > Z_CRIT * z_bad.std() / math.sqrt(N)
+    # the Exp(1) test over 3N points (two more keys, same shape: no new compilation), and its control: the
+    # exponent n off by 5 % (n = 0: n + 1 off by 5 %), the reviewer's undetected mutant at n = 1
+    zs = np.concatenate([z] + [np.asarray(W.phong(uniform(s), n), np.float64)[:, 2] for s in (112, 212)])
+    us = np.concatenate([np.asarray(uniform(s)[:, 0], np.float64) for s in (12, 112, 212)])
+    n_bad = 1.05 * n if n else 0.05
+    for zz, ok in ((zs, True), ((1 - us) ** (1 / (n_bad + 1)), False)):
+        t = -(n + 1) * np.log(zz)
+        assert (abs(t.mean() - 1) < Z_CRIT / math.sqrt(len(t))) == ok, ok
 
 
 def test_phong_n0_is_the_uniform_hemisphere_and_large_n_is_rayleigh():
@@ -180,6 +209,11 @@ def test_phong_n0_is_the_uniform_hemisphere_and_large_n_is_rayleigh():
     n = 1e4
     theta = np.arccos(np.clip(np.asarray(W.phong(uv, n), np.float64)[:, 2], -1, 1))
     assert ks_p(theta * math.sqrt(n), st.rayleigh.cdf) > ALPHA  # cos^n θ ≈ exp(−nθ²/2)
+    # negative controls, same test and size on wrong warps of the same u: θ from the Gaussian profile alone
+    # (half-normal: the sin θ of the solid angle forgotten), and the module's formula with n + 1 off by 10 %
+    u = np.asarray(uv[:, 0], np.float64)
+    assert ks_p(st.halfnorm.ppf(u), st.rayleigh.cdf) < ALPHA
+    assert ks_p(np.arccos((1 - u) ** (1 / (1.1 * (n + 1)))) * math.sqrt(n), st.rayleigh.cdf) < ALPHA
 
 
 def test_uniform_hemisphere_passes_and_the_printed_phi2_fails():
@@ -199,6 +233,9 @@ def test_cosine_integral_over_the_hemisphere_is_pi_and_the_book_recipe_covers_pi
     d = np.asarray(W.uniform_hemisphere(uv), np.float64)
     est, se = 2 * np.pi * d[:, 2].mean(), 2 * np.pi * d[:, 2].std() / math.sqrt(N)
     assert abs(est - np.pi) < Z_CRIT * se
+    # negative control, same test and size: a hemisphere uniform in θ (cos θ = cos(πu/2)) gives 4 instead of π
+    zb = np.cos(np.pi / 2 * np.asarray(uv[:, 0], np.float64))
+    assert abs(2 * np.pi * zb.mean() - np.pi) > Z_CRIT * 2 * np.pi * zb.std() / math.sqrt(N)
     # the printed recipe's own density 1/((phi2 - phi1)(cos 0 - cos pi/2)) = 1/pi: total solid angle pi
     assert math.isclose(1 / float(W.sphere_sector_pdf(jnp.array([0.0, 0.6, 0.8]), 0.0, math.pi / 2, 0.0, math.pi)), math.pi, rel_tol=1e-6)
     assert math.isclose(1 / float(W.hemisphere_pdf(jnp.array([0.0, 0.6, 0.8]))), 2 * math.pi, rel_tol=1e-6)
@@ -221,12 +258,18 @@ def test_tent_passes_and_uniform_and_the_unbarred_formula_fail():
     sq = np.asarray(uniform(16), np.float64) * 2 - 1
     assert ks_p(sq[:, 0], tent_cdf) < 1e-10
     assert ks_p(xy[:, 0], lambda x: 1 - (1 - np.clip(x, -1, 1)) ** 2 / 4) < 1e-10
+    # the joint test's control: both coordinates warped from u (right marginals, fully dependent)
+    assert chi2_p(tent_cdf(np.asarray(W.tent(np.asarray(uniform(16))[:, [0, 0]]), np.float64))) < ALPHA
 
 
 def test_tent_matches_scipy_triang():
     xy = np.asarray(W.tent(uniform(17)), np.float64)
     ref = st.triang(0.5, loc=-1, scale=2).rvs(size=(N, 2), random_state=0)
     assert st.ks_2samp(xy[:, 0], ref[:, 0]).pvalue > ALPHA and st.ks_2samp(xy[:, 1], ref[:, 1]).pvalue > ALPHA
+    # negative control, same test and sizes: the tent without its absolute values, density (1 − x)/2, whose
+    # inverse CDF is x = 1 − 2√(1 − u)
+    bad = 1 - 2 * np.sqrt(1 - np.asarray(uniform(17), np.float64))
+    assert st.ks_2samp(bad[:, 0], ref[:, 0]).pvalue < ALPHA and st.ks_2samp(bad[:, 1], ref[:, 1]).pvalue < ALPHA
 
 
 def subtriangle_counts(s, t, k):
@@ -261,10 +304,17 @@ def test_sphere_and_sector():
     np.testing.assert_allclose(np.linalg.norm(d, axis=1), 1, atol=1e-6)
     bad = np.pi * np.asarray(uv[:, 0], np.float64)  # a uniform polar angle crowds the poles
     assert ks_p((np.cos(bad) + 1) / 2, st.uniform.cdf) < 1e-10
+    assert chi2_p(np.stack([(np.cos(bad) + 1) / 2, phi], 1)) < ALPHA  # the joint test's own control
     t1, t2, p1, p2 = SECTOR
     d = np.asarray(W.sphere_sector(uv, *SECTOR), np.float64)
-    assert ks_p(d[:, 2], st.uniform(np.cos(t2), np.cos(t1) - np.cos(t2)).cdf) > ALPHA
+    z_law = st.uniform(np.cos(t2), np.cos(t1) - np.cos(t2)).cdf
+    assert ks_p(d[:, 2], z_law) > ALPHA
     assert ks_p(np.arctan2(d[:, 1], d[:, 0]), st.uniform(p1, p2 - p1).cdf) > ALPHA
+    # negative controls, same tests and size on wrong sector warps of the same numbers: θ uniform in
+    # [θ1, θ2] (the uniform-in-θ mistake), and φ = φ1 + v φ2 (the span written as φ2)
+    u, v = np.asarray(uv, np.float64).T
+    assert ks_p(np.cos(t1 + u * (t2 - t1)), z_law) < ALPHA
+    assert ks_p(p1 + v * p2, st.uniform(p1, p2 - p1).cdf) < ALPHA
 
 
 def test_ball_joint_law_and_the_cube_root_matters():
@@ -275,6 +325,10 @@ def test_ball_joint_law_and_the_cube_root_matters():
     assert chi2_p(np.stack([(r / 1.5) ** 3, (z + 1) / 2, phi], 1), bins=4) > ALPHA
     wrong = 1.5 * np.asarray(uvw[:, 2], np.float64)  # r = R w
     assert ks_p((wrong / 1.5) ** 3, st.uniform.cdf) < 1e-10
+    # the joint test's own control (same test, bins and size): the module's directions with r = R w^{1/2},
+    # the square root of the disk used in 3-D
+    r_bad = np.sqrt(np.asarray(uvw[:, 2], np.float64))
+    assert chi2_p(np.stack([r_bad**3, (z + 1) / 2, phi], 1), bins=4) < ALPHA
 
 
 def test_conditional_method_correct_passes_book_rule_fails():
@@ -490,6 +544,33 @@ def test_non_finite_parameters_and_out_of_range_spans_raise():
         W.grid_chi2_test(np.full((100, 2), np.nan))
     with pytest.raises(ValueError, match="empty"):
         W.ks_test(np.array([]), lambda x: x)
+
+
+def test_density_helpers_reject_bad_parameters():
+    # review: phong_pdf with n <= -1 gave a negative density, disk_pdf took a negative radius, triangle_pdf with
+    # mismatched shapes raised TypeError
+    d, xy = jnp.array([[0.0, 0.6, 0.8]]), jnp.array([[0.1, 0.2]])
+    for n in (-1.0, -2.0, np.nan):
+        with pytest.raises(ValueError, match="greater than -1"):
+            W.phong_pdf(d, n)
+    for r in (-1.0, 0.0, np.inf):
+        with pytest.raises(ValueError, match="radius"):
+            W.disk_pdf(xy, r)
+        with pytest.raises(ValueError, match="radius"):
+            W.ball_pdf(d, r)
+    with pytest.raises(ValueError, match="shape"):
+        W.triangle_pdf(xy, A0, A1, A2)  # 2-D points, 3-D triangle
+    with pytest.raises(ValueError, match="vertices"):
+        W.triangle_pdf(d, A0, A1[:2], A2)
+    with pytest.raises(ValueError, match="finite"):
+        W.triangle_pdf(d, A0, A1, np.array([np.nan, 0.0, 0.0]))
+    # shapes are static, so jit raises too; values are not checked under jit (documented): n = -2 gives a
+    # negative number, the price of tracing
+    with pytest.raises(ValueError, match="shape"):
+        jax.jit(lambda p: W.triangle_pdf(p, A0, A1, A2))(xy)
+    assert float(jax.jit(W.phong_pdf)(d, -2.0)[0]) < 0
+    np.testing.assert_allclose(float(W.phong_pdf(d, 2.0)[0]), 3 / (2 * np.pi) * 0.64, rtol=1e-6)
+    np.testing.assert_allclose(float(W.disk_pdf(xy, 2.0)[0]), 1 / (4 * np.pi), rtol=1e-6)
 
 
 def test_frame_of_a_huge_or_tiny_float32_vector():
