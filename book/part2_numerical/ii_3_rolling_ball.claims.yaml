@@ -69,7 +69,7 @@ claims:
     status: confirmed
     tests:
       - tests/numerical/test_rollingball.py::test_small_circles_counter_rotate_by_minus_area_over_r2
-    section: The code
+    section: The holonomy, measured
   - id: ii-3-holonomy-area
     page: "51-55"
     source: gem
@@ -189,7 +189,7 @@ claims:
   - id: ii-3-code-zero-motion
     page: 53
     source: code
-    claim: 3d.c turns every mouse event into a rotation matrix.
+    claim: "3d.c's ModifyObject computes a rotation for every mouse event, including one without motion (dx = dy = 0, e.g. a button press)."
     status: refuted
     correction: "It divides by $dr$ without a guard: an event with no motion gives 0/0 = NaN in the axis, the matrix and from then on the object's frame. The module's formulas never divide by $dr$ and give the identity, with finite gradients."
     tests:

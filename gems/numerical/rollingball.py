@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax import lax
 
 from gems import _validate
@@ -75,6 +76,22 @@ def _perp(d, screen):
     dx, dy = d[..., 0], d[..., 1]
     ux = -dy if screen == "y-up" else dy
     return jnp.stack([ux, dx, jnp.zeros_like(dx)], axis=-1)
+
+
+def _scaled(d, R):
+    """``(d/c, R/c)`` with ``c`` a power of two in ``(m, 2m]``, ``m = max(|dx|, |dy|, R)`` (clipped to the range).
+
+    Every rolling-ball rotation depends on ``d/R`` only (the axis on the direction, the angle on ``dr/R``), so
+    dividing both by ``c`` changes nothing (exactly: ``c`` is a power of two) and ``dx² + dy²`` cannot
+    overflow, however large the increment (``θ → π/2`` for the gem's law). ``c`` is held constant for
+    differentiation, which is exact because the result is homogeneous of degree 0 in ``(d, R)``.
+    """
+    m = lax.stop_gradient(jnp.maximum(jnp.max(jnp.abs(d), axis=-1), R))
+    fi = jnp.finfo(d.dtype)
+    _, e = jnp.frexp(m)
+    e = jnp.clip(e, int(fi.minexp) + 2, int(fi.maxexp) - 2)  # 1/c stays normal (XLA flushes subnormals)
+    inv = jnp.ldexp(jnp.ones_like(m), -e)
+    return d * inv[..., None], R * inv
 
 
 def _cut(dtype):
@@ -174,12 +191,15 @@ def rolling_matrix(dxdy, R=100.0, law: str = "atan", screen: str = "y-up") -> ja
     -----
     With ``u = dr · n`` and ``s = dr²`` the matrix is ``I + a [u]× + b (u uᵀ - s I)`` with
     ``a = sin θ/dr`` and ``b = (1 - cos θ)/dr²``; for the gem's law ``a = 1/ρ`` and ``b = 1/(ρ(ρ + R))``
-    with ``ρ = √(R² + s)``, smooth at ``s = 0``. GG III, II.3, pp. 53–54. Under ``jit`` a non-positive
+    with ``ρ = √(R² + s)``, smooth at ``s = 0``. ``dxdy`` and ``R`` are first divided by a common power of two
+    (the rotation depends on their ratio only), so huge increments give the quarter turn, not an overflow.
+    GG III, II.3, pp. 53–54. Under ``jit`` a non-positive
     ``R`` is not detected: ``R < 0`` gives the rotation by ``π - arctan(dr/|R|)`` (atan law), ``R = 0``
     gives NaN at ``dr = 0``.
     """
     d = _d(dxdy)
     R = _radius(R, d.dtype)
+    d, R = _scaled(d, R)
     u = _perp(d, screen)
     s = jnp.sum(d * d, axis=-1)
     a, b, _, _ = _coefficients(s, R, law)
@@ -202,6 +222,7 @@ def rolling_quaternion(dxdy, R=100.0, law: str = "atan", screen: str = "y-up") -
     """
     d = _d(dxdy)
     R = _radius(R, d.dtype)
+    d, R = _scaled(d, R)
     u = _perp(d, screen)
     s = jnp.sum(d * d, axis=-1)
     _, _, c, h = _coefficients(s, R, law)
@@ -335,16 +356,26 @@ def holonomy_angle(m) -> jax.Array:
 
 
 # ------------------------------------------------------------------------------------------- generators
+def _np_generators():
+    k = np.zeros((3, 3, 3))
+    for i, (j, l) in enumerate([(1, 2), (2, 0), (0, 1)]):
+        k[i, l, j], k[i, j, l] = 1.0, -1.0
+    g = np.zeros((3, 3, 3))
+    g[0, 0, 2] = g[0, 2, 0] = g[1, 1, 2] = g[1, 2, 1] = 1.0
+    g[2, 1, 0], g[2, 0, 1] = 1.0, -1.0
+    return k, g
+
+
+_K3, _BOOST3 = _np_generators()  # host constants: no device work when a generator is asked for
+
+
 def rotation_generators(dtype=None) -> jax.Array:
     """Right-handed matrix generators ``(K_x, K_y, K_z)``, shape ``(3, 3, 3)``: ``K_i v = e_i × v``.
 
     As matrices they satisfy ``[K_x, K_y] = +K_z``; the differential operators of the gem,
     ``L_x = y ∂z - z ∂y`` (the vector field ``K_x p``), satisfy ``[L_x, L_y] = -L_z`` (Eqs. 5–7).
     """
-    e = jnp.zeros((3, 3, 3), dtype=dtype or jnp.result_type(float))
-    for i, (j, k) in enumerate([(1, 2), (2, 0), (0, 1)]):
-        e = e.at[i, k, j].set(1.0).at[i, j, k].set(-1.0)
-    return e
+    return jnp.asarray(_K3, dtype=dtype or jnp.result_type(float))
 
 
 def o4_generators(sign: int = +1, dtype=None) -> jax.Array:
@@ -355,11 +386,11 @@ def o4_generators(sign: int = +1, dtype=None) -> jax.Array:
     """
     if sign not in (1, -1):
         raise ValueError(f"sign must be +1 or -1, got {sign!r}")
-    K = rotation_generators(dtype)
-    out = jnp.zeros((3, 4, 4), dtype=K.dtype).at[:, :3, :3].set(K)
-    idx = jnp.arange(3)
-    out = out.at[idx, idx, 3].set(-sign).at[idx, 3, idx].set(sign)
-    return out
+    out = np.zeros((3, 4, 4))
+    out[:, :3, :3] = _K3
+    for i in range(3):
+        out[i, i, 3], out[i, 3, i] = -sign, sign
+    return jnp.asarray(out, dtype=dtype or jnp.result_type(float))
 
 
 def o4_rolling_matrix(dxdy, R=100.0, sign: int = +1, law: str = "atan", screen: str = "y-up") -> jax.Array:
@@ -370,6 +401,7 @@ def o4_rolling_matrix(dxdy, R=100.0, sign: int = +1, law: str = "atan", screen: 
     """
     d = _d(dxdy)
     R = _radius(R, d.dtype)
+    d, R = _scaled(d, R)
     u = _perp(d, screen)
     s = jnp.sum(d * d, axis=-1)
     a, b, _, _ = _coefficients(s, R, law)
@@ -390,11 +422,7 @@ def boost_generators(dtype=None) -> jax.Array:
     ``K_x p`` is the vector field of the gem's ``B_x = t ∂x + x ∂t``, ``J p`` that of ``L = x ∂y - y ∂x``.
     As matrices ``[K_x, K_y] = -J``; as differential operators ``[B_x, B_y] = +L`` (p. 59).
     """
-    g = jnp.zeros((3, 3, 3), dtype=dtype or jnp.result_type(float))
-    g = g.at[0, 0, 2].set(1.0).at[0, 2, 0].set(1.0)
-    g = g.at[1, 1, 2].set(1.0).at[1, 2, 1].set(1.0)
-    g = g.at[2, 1, 0].set(1.0).at[2, 0, 1].set(-1.0)
-    return g
+    return jnp.asarray(_BOOST3, dtype=dtype or jnp.result_type(float))
 
 
 def boost(dxdy, s=100.0) -> jax.Array:
@@ -408,12 +436,14 @@ def boost(dxdy, s=100.0) -> jax.Array:
     d = _d(dxdy)
     s = jnp.asarray(s, d.dtype)
     _validate.check_values(lambda v: v > 0, s, f"s must be positive, got {s}")
-    q = jnp.sum(d * d, axis=-1)
-    if _validate.is_concrete(q, s):
+    v = d / s[..., None] if s.ndim else d / s
+    if _validate.is_concrete(d, s):  # on the host in float64: dr < s exactly, and no overflow of dx² for float32
+        d64, s64 = np.asarray(d, np.float64), np.asarray(s, np.float64)
         _validate.check_values(
-            lambda ok: ok, q < s * s, "a boost needs dr < s (speed below 1): some increment has dr >= s"
+            lambda ok: ok, np.sum(d64 * d64, axis=-1) < s64 * s64,
+            "a boost needs dr < s (speed below 1): some increment has dr >= s",
         )
-    return _boost_unchecked(d / s)
+    return _boost_unchecked(v)
 
 
 def boost_path(points, s=100.0, frame: str = "space") -> jax.Array:

@@ -13,7 +13,6 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 import scipy.linalg
-from jax.test_util import check_grads
 from scipy.spatial.transform import Rotation
 
 from gems.numerical import rollingball as rb
@@ -25,6 +24,12 @@ matrix = jax.jit(rb.rolling_matrix, static_argnames=("law", "screen"))
 quaternion = jax.jit(rb.rolling_quaternion, static_argnames=("law", "screen"))
 path = jax.jit(rb.roll_path, static_argnames=("law", "screen", "frame"))
 path_q = jax.jit(rb.roll_path_quaternion, static_argnames=("law", "screen", "frame"))
+# jitted once here and reused: eager calls would dispatch (and compile) every primitive separately
+axis = jax.jit(rb.screen_axis, static_argnames=("screen",))
+angle = jax.jit(rb.roll_angle, static_argnames=("law",))
+su2 = jax.jit(rb.su2, static_argnames=("law", "screen"))
+o4 = jax.jit(rb.o4_rolling_matrix, static_argnames=("sign", "law", "screen"))
+boost = jax.jit(rb.boost)
 
 
 def increments(n=64, seed=0, scale=30.0):
@@ -105,11 +110,11 @@ def test_gem_angle_eq2_needs_no_trigonometry(x64):
     m = np.asarray(matrix(d, R0, law="atan"))
     np.testing.assert_allclose(m[:, 2, 2], R0 / np.sqrt(R0**2 + dr**2), rtol=1e-14)  # cos θ = R/√(R² + dr²)
     np.testing.assert_allclose(np.hypot(m[:, 0, 2], m[:, 1, 2]), dr / np.sqrt(R0**2 + dr**2), atol=1e-14)
-    theta = np.asarray(rb.roll_angle(d, R0))
+    theta = np.asarray(angle(d, R0))
     np.testing.assert_allclose(theta, np.arctan(dr / R0), rtol=1e-14)
     # θ = arctan(dr/R) ≈ dr/R to third order: the two laws differ by (dr/R)³/3
     small = np.array([[0.5, 0.0], [1.0, 1.0], [3.0, -2.0]])
-    gap = np.asarray(rb.roll_angle(small, R0, "linear") - rb.roll_angle(small, R0, "atan"))
+    gap = np.asarray(angle(small, R0, "linear") - angle(small, R0, "atan"))
     np.testing.assert_allclose(gap, (np.hypot(*small.T) / R0) ** 3 / 3, rtol=1e-3)
 
 
@@ -129,14 +134,14 @@ def test_printed_eq4_has_a_wrong_entry_and_the_corrected_one_is_ours(x64):
 
 def test_axis_lies_in_the_screen_plane_perpendicular_to_the_motion(x64):
     d = jnp.asarray(increments())
-    n = np.asarray(rb.screen_axis(d))
+    n = np.asarray(axis(d))
     moving = np.hypot(*np.asarray(d).T) > 0
     np.testing.assert_allclose(np.linalg.norm(n[moving], axis=1), 1.0, rtol=1e-14)
     assert np.all(n[:, 2] == 0)
     np.testing.assert_allclose(np.sum(n[:, :2] * np.asarray(d), axis=1), 0.0, atol=1e-12)
     np.testing.assert_array_equal(n[~moving], 0.0)
     # moving right (+x) turns about +y; moving up (+y) turns about -x
-    np.testing.assert_allclose(np.asarray(rb.screen_axis(jnp.array([[2.0, 0.0], [0.0, 3.0]]))), [[0, 1, 0], [-1, 0, 0]])
+    np.testing.assert_allclose(np.asarray(axis(jnp.array([[2.0, 0.0], [0.0, 3.0]]))), [[0, 1, 0], [-1, 0, 0]])
     # the right-hand rule: the point of the ball nearest the viewer moves with the mouse
     m = np.asarray(matrix(jnp.array([[5.0, 0.0], [0.0, 5.0]]), R0))
     front = np.array([0.0, 0.0, 1.0])
@@ -145,8 +150,8 @@ def test_axis_lies_in_the_screen_plane_perpendicular_to_the_motion(x64):
 
 def test_c_model_axis_is_eq1_with_y_down_and_nan_at_zero_motion(x64):
     d = increments()
-    ours = np.asarray(rb.screen_axis(jnp.asarray(d), screen="y-down"))
-    flipped = np.asarray(rb.screen_axis(jnp.asarray(d * [1.0, -1.0])))
+    ours = np.asarray(axis(jnp.asarray(d), screen="y-down"))
+    flipped = np.asarray(axis(jnp.asarray(d * [1.0, -1.0])))
     for k, (dx, dy) in enumerate(d):
         if dx == 0 and dy == 0:
             n = c_model_axis(dx, dy)
@@ -174,15 +179,15 @@ def test_quaternion_and_su2_match_the_matrix_and_scipy(law, x64):
         np.testing.assert_allclose(q, raw / np.linalg.norm(raw, axis=1, keepdims=True), atol=1e-15)
     # SU(2): U (v·σ) U† = (M v)·σ
     sig = np.array([[[0, 1], [1, 0]], [[0, -1j], [1j, 0]], [[1, 0], [0, -1]]])
-    u = np.asarray(rb.su2(d, R0, law))
+    u = np.asarray(su2(d, R0, law))
     np.testing.assert_allclose(u @ np.conj(np.swapaxes(u, 1, 2)), np.broadcast_to(np.eye(2), u.shape), atol=1e-14)
     np.testing.assert_allclose(np.linalg.det(u), 1.0, atol=1e-14)
     v = np.array([0.3, -1.2, 0.7])
     lhs = u @ np.einsum("i,ijk->jk", v, sig) @ np.conj(np.swapaxes(u, 1, 2))
     np.testing.assert_allclose(lhs, np.einsum("ni,ijk->njk", m @ v, sig), atol=1e-13)
     # Eq. (8) literally: U = I cos θ/2 - i (n·σ) sin θ/2
-    th = np.asarray(rb.roll_angle(d, R0, law))
-    n = np.asarray(rb.screen_axis(d))
+    th = np.asarray(angle(d, R0, law))
+    n = np.asarray(axis(d))
     nsig = np.einsum("ni,ijk->njk", n, sig)
     eq8 = np.cos(th / 2)[:, None, None] * np.eye(2) - 1j * np.sin(th / 2)[:, None, None] * nsig
     np.testing.assert_allclose(u, eq8, atol=1e-15)
@@ -197,13 +202,22 @@ def _both_laws(d):
 
 both_laws = jax.jit(_both_laws)
 both_laws_jacobian = jax.jit(jax.jacfwd(_both_laws))
+both_laws_hessian = jax.jit(jax.jacrev(jax.jacfwd(_both_laws)))  # forward over reverse: both modes at once
 
 
 def test_zero_motion_is_the_identity_with_finite_gradients(x64):
     z = jnp.zeros((2,))
     ident = np.concatenate([np.eye(3).ravel(), [1.0, 0, 0, 0]])
     np.testing.assert_array_equal(np.asarray(both_laws(z)), np.tile(ident, 2))
-    check_grads(both_laws, (z,), order=2, modes=("rev",), atol=1e-6, rtol=1e-6)
+    # first and second derivatives at rest against central differences of the jitted value and Jacobian
+    h, e = 1e-4, np.eye(2) * 1e-4
+    jac0, hess0 = np.asarray(both_laws_jacobian(z)), np.asarray(both_laws_hessian(z))
+    for i in range(2):
+        fd1 = (np.asarray(both_laws(z + e[i])) - np.asarray(both_laws(z - e[i]))) / (2 * h)
+        np.testing.assert_allclose(jac0[:, i], fd1, atol=1e-9)
+        fd2 = (np.asarray(both_laws_jacobian(z + e[i])) - np.asarray(both_laws_jacobian(z - e[i]))) / (2 * h)
+        np.testing.assert_allclose(hess0[:, :, i], fd2, atol=1e-9)
+    assert np.abs(hess0).max() > 1e-5 and np.all(np.isfinite(hess0)), "second derivatives at rest: finite, not all 0"
     # the first derivatives at rest are the generators: dM/d(dx) = K_y/R, dM/d(dy) = -K_x/R, for both laws
     K = np.asarray(rb.rotation_generators())
     jac = np.asarray(both_laws_jacobian(z))
@@ -221,14 +235,14 @@ def test_zero_motion_is_the_identity_with_finite_gradients(x64):
 def test_float32_jit_vmap_and_batches_agree():
     d = jnp.asarray(increments(8), jnp.float32)
     a = matrix(d, R0)
-    b = jax.vmap(lambda x: rb.rolling_matrix(x, R0))(d)
+    b = jax.jit(jax.vmap(lambda x: rb.rolling_matrix(x, R0)))(d)
     assert a.dtype == jnp.float32 and a.shape == (8, 3, 3)
     np.testing.assert_allclose(np.asarray(a), np.asarray(b), atol=1e-6)
     pts = jnp.asarray(np.cumsum(increments(17, 3), 0).reshape(1, 17, 2).repeat(2, 0), jnp.float32)
     batch = path(pts, R0)
     assert batch.shape == (2, 3, 3) and batch.dtype == jnp.float32
     np.testing.assert_allclose(np.asarray(batch[0]), np.asarray(path(pts[0], R0)), atol=1e-6)
-    hist = rb.roll_path_history(pts, R0)
+    hist = jax.jit(rb.roll_path_history)(pts, R0)
     assert hist.shape == (2, 17, 3, 3)
     np.testing.assert_allclose(np.asarray(hist[:, -1]), np.asarray(batch), atol=1e-6)
     np.testing.assert_array_equal(np.asarray(hist[:, 0]), np.broadcast_to(np.eye(3), (2, 3, 3)))
@@ -380,8 +394,9 @@ def test_thomas_precession_of_small_mouse_circles(loops):
 
 
 # ------------------------------------------------------------------------------------------- Lie algebra
-def _op_commutator_residual(A, B, C, pts):
-    """max |([X_A, X_B] - X_C) f| at pts, for the differential operators X_A f(p) = (A p)·∇f(p)."""
+@jax.jit
+def _op_bracket_residual(A, B, C, pts):
+    """|([X_A, X_B] - X_C) f| at each point, for the differential operators X_A f(p) = (A p)·∇f(p)."""
 
     def f(p):
         return jnp.sin(p @ jnp.array([0.3, -0.7, 1.1, 0.4])[: p.shape[0]]) + p[0] ** 2 * p[1] + jnp.exp(0.2 * p[-1])
@@ -389,10 +404,15 @@ def _op_commutator_residual(A, B, C, pts):
     def X(M, g):
         return lambda p: jax.jvp(g, (p,), (M @ p,))[1]
 
-    def lhs(p):
-        return X(A, X(B, f))(p) - X(B, X(A, f))(p)
+    def residual(p):
+        return X(A, X(B, f))(p) - X(B, X(A, f))(p) - X(C, f)(p)
 
-    return max(abs(float(lhs(p) - X(C, f)(p))) for p in pts)
+    return jnp.abs(jax.vmap(residual)(pts))
+
+
+def _op_commutator_residual(A, B, C, pts):
+    """max |([X_A, X_B] - X_C) f| over pts (one compilation per matrix size)."""
+    return float(np.max(np.asarray(_op_bracket_residual(jnp.asarray(A), jnp.asarray(B), jnp.asarray(C), pts))))
 
 
 def test_commutator_signs_matrices_versus_differential_operators(x64):
@@ -447,9 +467,9 @@ def test_o4_printed_matrices_eq9_normalisation_and_eq10(x64):
 
 def test_o4_rolling_balls_are_rotations_that_commute(x64):
     d = jnp.asarray(increments(16, 7))
-    n = np.asarray(rb.screen_axis(d))
-    th = np.asarray(rb.roll_angle(d, R0))
-    rp, rm = np.asarray(rb.o4_rolling_matrix(d, R0, +1)), np.asarray(rb.o4_rolling_matrix(d, R0, -1))
+    n = np.asarray(axis(d))
+    th = np.asarray(angle(d, R0))
+    rp, rm = np.asarray(o4(d, R0, +1)), np.asarray(o4(d, R0, -1))
     moving = np.linalg.norm(n, axis=1) > 0
     for G, r in ((np.asarray(rb.o4_generators(1)), rp), (np.asarray(rb.o4_generators(-1)), rm)):
         nL = np.einsum("ni,iab->nab", n, G)
@@ -473,9 +493,13 @@ def test_o4_rolling_balls_are_rotations_that_commute(x64):
 
 
 # ------------------------------------------------------------------------------------------------ Lorentz
+boost_jacobian = jax.jit(jax.jacfwd(lambda x: rb.boost(x, R0)))
+boost_hessian = jax.jit(jax.jacrev(jax.jacfwd(lambda x: rb.boost(x, R0))))
+
+
 def test_boost_eq12_preserves_the_form_and_is_an_exponential(x64):
     d = increments(16, 8, scale=25.0)
-    lam = np.asarray(rb.boost(jnp.asarray(d), R0))
+    lam = np.asarray(boost(jnp.asarray(d), R0))
     eta = np.diag([1.0, 1.0, -1.0])
     np.testing.assert_allclose(np.swapaxes(lam, 1, 2) @ eta @ lam, np.broadcast_to(eta, lam.shape), atol=1e-13)
     np.testing.assert_allclose(np.linalg.det(lam), 1.0, atol=1e-13)
@@ -490,7 +514,15 @@ def test_boost_eq12_preserves_the_form_and_is_an_exponential(x64):
         ref[2, 2] = np.cosh(xi)
         np.testing.assert_allclose(lam[k], ref, atol=1e-13)
         np.testing.assert_allclose(lam[k], scipy.linalg.expm(xi * (vhat[0] * G[0] + vhat[1] * G[1])), atol=1e-13)
-    check_grads(jax.jit(lambda x: rb.boost(x, R0)), (jnp.zeros(2),), order=2, modes=("rev",))
+    # first and second derivatives at rest (forward over reverse) against central differences
+    z, h, e = jnp.zeros(2), 1e-4, np.eye(2) * 1e-4
+    jac0, hess0 = np.asarray(boost_jacobian(z)), np.asarray(boost_hessian(z))
+    for i in range(2):
+        np.testing.assert_allclose(jac0[..., i], (np.asarray(boost(z + e[i], R0)) - np.asarray(boost(z - e[i], R0))) / (2 * h), atol=1e-9)
+        fd2 = (np.asarray(boost_jacobian(z + e[i])) - np.asarray(boost_jacobian(z - e[i]))) / (2 * h)
+        np.testing.assert_allclose(hess0[..., i], fd2, atol=1e-9)
+    np.testing.assert_allclose(jac0[..., 0], G[0] / R0, atol=1e-15)  # dB/d(dx) at rest = K_x/s
+    assert np.abs(hess0).max() > 1e-5
 
 
 def test_lorentz_commutators_as_printed_for_operators(x64):
@@ -507,13 +539,13 @@ def test_wigner_angle_of_two_boosts_matches_the_closed_form(x64):
     for x1, x2, al in [(0.3, 0.5, 1.0), (1.2, 0.7, 2.5), (0.5, 0.5, -0.7), (2.0, 1.5, 3.0)]:
         u1 = np.tanh(x1) * np.array([1.0, 0.0])
         u2 = np.tanh(x2) * np.array([np.cos(al), np.sin(al)])
-        lam = rb.boost(jnp.asarray(u2), 1.0) @ rb.boost(jnp.asarray(u1), 1.0)
+        lam = boost(jnp.asarray(u2), 1.0) @ boost(jnp.asarray(u1), 1.0)
         v, phi = rb.lorentz_decompose(lam)
         s1, s2, c1, c2 = np.sinh(x1 / 2), np.sinh(x2 / 2), np.cosh(x1 / 2), np.cosh(x2 / 2)
         closed = 2 * np.arctan2(np.sin(al) * s1 * s2, c1 * c2 + np.cos(al) * s1 * s2)
         assert float(phi) == pytest.approx(closed, abs=1e-12)
         # the closed loop in velocity space (rest -> u1 -> w -> rest) is the pure rotation
-        back = np.asarray(rb.boost(-v, 1.0) @ lam)
+        back = np.asarray(boost(-v, 1.0) @ lam)
         rot = np.eye(3)
         rot[:2, :2] = [[np.cos(closed), -np.sin(closed)], [np.sin(closed), np.cos(closed)]]
         np.testing.assert_allclose(back, rot, atol=1e-12)
@@ -557,3 +589,18 @@ def test_gradient_at_zero_motion_is_the_closed_form(x64):
     # a pure twist about the view axis: zero motion is a critical point, the gradient vanishes exactly
     _, g = loss_grad(zero, jnp.asarray(Rotation.from_rotvec([0, 0, 1.0]).as_matrix()))
     np.testing.assert_array_equal(np.asarray(g), 0.0)
+
+
+def test_huge_increments_give_the_quarter_turn_not_nan():
+    # θ = arctan(dr/R) → π/2 (moving down by 3e30 px: a quarter turn about +x): the matrix depends on dxdy/R only, so dx² must not be formed unscaled (it overflows)
+    d = jnp.asarray([[1e20, 0.0], [0.0, -3e30], [1e38, 1e38], [3.0, 4.0]], jnp.float32)
+    m = np.asarray(matrix(d, R0), np.float64)
+    assert np.all(np.isfinite(m))
+    np.testing.assert_allclose(m[0], Rotation.from_rotvec([0.0, np.pi / 2, 0.0]).as_matrix(), atol=1e-6)
+    np.testing.assert_allclose(m[1], Rotation.from_rotvec([np.pi / 2, 0.0, 0.0]).as_matrix(), atol=1e-6)
+    np.testing.assert_allclose(m[2], Rotation.from_rotvec(np.array([-1.0, 1.0, 0.0]) * np.pi / 2 / np.sqrt(2)).as_matrix(), atol=1e-6)
+    q = np.asarray(quaternion(d, R0), np.float64)
+    np.testing.assert_allclose(q[0], [np.cos(np.pi / 4), 0.0, np.sin(np.pi / 4), 0.0], atol=1e-6)
+    assert np.all(np.isfinite(np.asarray(o4(d, R0))))
+    # only the ratio dxdy/R matters: scaling both by 2^100 changes nothing
+    np.testing.assert_array_equal(np.asarray(matrix(d[3:] * 2.0**100, R0 * 2.0**100)), np.asarray(matrix(d[3:], R0)))
