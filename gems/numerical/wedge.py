@@ -14,10 +14,17 @@ Two generalisations of the 3-D cross product ``u x v`` live here.
 Conventions: column vectors (``M @ w``), batch dimensions leading. The book writes vectors as rows, so its
 ``w * (u ^ v)`` is our ``(u ^ v)^T w = -(u ^ v) w``; :func:`contract` is the column form and
 :func:`row_contract` the book's.
+
+Errors and ``jit``: only shapes are checked (trailing dimensions, batch dimensions that must broadcast), and they
+are checked under ``jit`` too, raising ``ValueError``. No values are checked anywhere: NaN and inf propagate to
+the outputs (also through :func:`wedge_norm` and :func:`gram_volume`), parallel or dependent arguments give exact
+zeros, and the norms are computed with scaling so that float32 neither overflows nor underflows where the result
+is representable.
 """
 
 from __future__ import annotations
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -43,8 +50,30 @@ def _pair(u, v):
         raise ValueError(f"u and v must be vectors with shape (..., n), got shapes {u.shape} and {v.shape}")
     if u.shape[-1] != v.shape[-1]:
         raise ValueError(f"u and v must have the same dimension n, got {u.shape[-1]} and {v.shape[-1]}")
+    try:
+        np.broadcast_shapes(u.shape[:-1], v.shape[:-1])
+    except ValueError:
+        raise ValueError(
+            f"the batch dimensions of u and v must broadcast, got shapes {u.shape} and {v.shape}"
+        ) from None
     dt = jnp.result_type(u, v)
     return u.astype(dt), v.astype(dt)
+
+
+def _scaled_sqrt_sum(x, axes, power, reduce):
+    # sqrt(reduce(x / a)) * a^power with a = max|x| (a constant for differentiation: the result is homogeneous of
+    # degree `power`, so the gradient is exact); 0 (gradient 0) where x == 0; NaN where x holds NaN, else inf where
+    # x holds an infinity
+    a = jax.lax.stop_gradient(jnp.max(jnp.abs(x), axis=axes, keepdims=True, initial=0.0))
+    ok = a > 0
+    a_safe = jnp.where(ok, a, 1.0)
+    s = reduce(x / a_safe)
+    ok = jnp.squeeze(ok, axes)
+    pos = ok & (s > 0)
+    r = jnp.sqrt(jnp.where(pos, s, 1.0)) * jnp.squeeze(a_safe, axes) ** power
+    a = jnp.squeeze(a, axes)
+    r = jnp.where(pos, r, jnp.where(jnp.isnan(s) | jnp.isnan(a), jnp.nan, 0.0).astype(r.dtype))
+    return jnp.where(jnp.isinf(a), jnp.inf, r).astype(r.dtype)  # an infinite entry (a NaN-free one, since max|x| = inf)
 
 
 def _square(m, name="m"):
@@ -116,12 +145,12 @@ def wedge_norm(m):
     Returns
     -------
     jax.Array, shape (...)
-        Differentiable everywhere; the gradient at ``M = 0`` is taken as 0 (not NaN).
+        Differentiable everywhere; the gradient at ``M = 0`` is taken as 0 (not NaN). NaN in ``m`` gives NaN.
+        The entries are scaled by ``max |M_ij|`` before squaring, so float32 does not overflow or underflow
+        where the norm itself is representable (entries near 1e20 or 1e-24).
     """
     m = _square(m)
-    s = 0.5 * jnp.sum(m * m, axis=(-2, -1))
-    pos = s > 0
-    return jnp.where(pos, jnp.sqrt(jnp.where(pos, s, 1.0)), 0.0)
+    return _scaled_sqrt_sum(m, (-2, -1), 1, lambda y: 0.5 * jnp.sum(y * y, axis=(-2, -1)))
 
 
 def bivector_components(m):
@@ -297,11 +326,14 @@ def gram_volume(vectors):
     -------
     jax.Array, shape (...)
         Non-negative; for k = 2 it is ``wedge_norm(wedge(v_1, v_2))`` and for k = n - 1 it is ``|cross_nd(V)|``.
+        A Gram determinant that rounds below zero (nearly dependent vectors) gives 0; NaN in ``vectors`` gives
+        NaN. The vectors are scaled by their largest entry first, so float32 does not overflow or underflow
+        where the volume is representable.
     """
     vs = as_float(vectors, "vectors")
     if vs.ndim < 2:
         raise ValueError(f"vectors must have shape (..., k, n), got {tuple(vs.shape)}")
-    g = jnp.einsum("...ki,...li->...kl", vs, vs)
-    d = _det(g)
-    pos = d > 0
-    return jnp.where(pos, jnp.sqrt(jnp.where(pos, d, 1.0)), 0.0)
+    k = vs.shape[-2]
+    if k == 0:  # the empty product: the 0-volume of a point is 1
+        return jnp.ones(vs.shape[:-2], vs.dtype)
+    return _scaled_sqrt_sum(vs, (-2, -1), k, lambda y: _det(jnp.einsum("...ki,...li->...kl", y, y)))

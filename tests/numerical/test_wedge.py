@@ -18,6 +18,20 @@ from gems.numerical import wedge as W
 DIMS = (3, 4, 7)
 
 
+class J:
+    """The module's functions jitted once: a compiled program per shape costs far less than eager op-by-op dispatch
+    (the eager path is compared with these in test_jit_and_vmap_agree_with_eager and used by the bad-input tests)."""
+
+    wedge = staticmethod(jax.jit(W.wedge))
+    cross_nd = staticmethod(jax.jit(W.cross_nd))
+    cross_nd_rowform = staticmethod(jax.jit(W.cross_nd_rowform))
+    wedge_to_cross3 = staticmethod(jax.jit(W.wedge_to_cross3))
+    bivector_components = staticmethod(jax.jit(W.bivector_components))
+    contract = staticmethod(jax.jit(W.contract))
+    row_contract = staticmethod(jax.jit(W.row_contract))
+    gram_volume = staticmethod(jax.jit(W.gram_volume))
+
+
 def frac_det(rows):
     """Exact determinant of a square matrix of integers/Fractions by Gaussian elimination."""
     a = [[Fraction(x) for x in r] for r in rows]
@@ -53,7 +67,7 @@ def rng(seed=0):
 def test_cross_nd_equals_exact_cofactor_determinants_and_gram_volume(n, x64):
     r = rng(n)
     vs = r.integers(-9, 10, size=(20, n - 1, n))
-    got = np.asarray(W.cross_nd(jnp.asarray(vs, jnp.float64)))
+    got = np.asarray(J.cross_nd(jnp.asarray(vs, jnp.float64)))
     for k in range(len(vs)):
         exact = frac_cross(vs[k])
         # rounds to the exact value; bit-exact where the minors are at most 3 x 3 (Leibniz formula, n <= 4)
@@ -70,11 +84,11 @@ def test_cross_nd_equals_exact_cofactor_determinants_and_gram_volume(n, x64):
 def test_wedge_entries_are_the_bivector_components_exactly(n, x64):
     r = rng(10 + n)
     u, v = r.integers(-50, 51, size=(2, 30, n))
-    m = np.asarray(W.wedge(jnp.asarray(u, jnp.float64), jnp.asarray(v, jnp.float64)))
+    m = np.asarray(J.wedge(jnp.asarray(u, jnp.float64), jnp.asarray(v, jnp.float64)))
     ref = np.einsum("bi,bj->bij", u, v) - np.einsum("bj,bi->bij", u, v)
     assert np.array_equal(m, ref)
     i, j = np.triu_indices(n, 1)
-    comps = np.asarray(W.bivector_components(m))
+    comps = np.asarray(J.bivector_components(m))
     assert comps.shape == (30, n * (n - 1) // 2)
     assert np.array_equal(comps, u[:, i] * v[:, j] - u[:, j] * v[:, i])
     # |u ^ v|^2 = |u|^2 |v|^2 - (u.v)^2 (Lagrange), exactly in integers
@@ -95,16 +109,16 @@ def test_wedge_and_cross_nd_reproduce_numpy_cross_with_the_right_sign(dtype):
     u, v = r.standard_normal((2, 500, 3))
     ref = np.cross(u, v)
     tol = 1e-5 if dtype == jnp.float32 else 1e-12
-    a = W.wedge_to_cross3(W.wedge(jnp.asarray(u, dtype), jnp.asarray(v, dtype)))
-    b = W.cross_nd(jnp.asarray(np.stack([u, v], 1), dtype))
+    a = J.wedge_to_cross3(J.wedge(jnp.asarray(u, dtype), jnp.asarray(v, dtype)))
+    b = J.cross_nd(jnp.asarray(np.stack([u, v], 1), dtype))
     assert a.dtype == dtype and b.dtype == dtype
     np.testing.assert_allclose(np.asarray(a), ref, atol=tol)
     np.testing.assert_allclose(np.asarray(b), ref, atol=tol)
     # sign convention fixed on the basis: e_x x e_y = e_z, in every form
     e = jnp.eye(3, dtype=dtype)
-    assert np.array_equal(np.asarray(W.cross_nd(e[:2])), [0, 0, 1])
-    assert np.array_equal(np.asarray(W.cross_nd_rowform(e[:2])), [0, 0, 1])
-    assert np.array_equal(np.asarray(W.wedge_to_cross3(W.wedge(e[0], e[1]))), [0, 0, 1])
+    assert np.array_equal(np.asarray(J.cross_nd(e[:2])), [0, 0, 1])
+    assert np.array_equal(np.asarray(J.cross_nd_rowform(e[:2])), [0, 0, 1])
+    assert np.array_equal(np.asarray(J.wedge_to_cross3(J.wedge(e[0], e[1]))), [0, 0, 1])
 
 
 def test_3d_identities_of_the_gem(x64):
@@ -113,7 +127,7 @@ def test_3d_identities_of_the_gem(x64):
     dot = lambda a, b: np.sum(a * b, -1, keepdims=True)
     np.testing.assert_allclose(np.cross(np.cross(u, v), w), dot(w, u) * v - dot(w, v) * u, atol=1e-12)
     # the book's row form of Eq. (1) is the same vector as (u x v) x w
-    np.testing.assert_allclose(np.asarray(W.row_contract(w, W.wedge(u, v))), np.cross(np.cross(u, v), w), atol=1e-12)
+    np.testing.assert_allclose(np.asarray(J.row_contract(w, J.wedge(u, v))), np.cross(np.cross(u, v), w), atol=1e-12)
 
 
 def test_mirror_flips_the_cross_product_but_not_the_wedge(x64):
@@ -122,11 +136,11 @@ def test_mirror_flips_the_cross_product_but_not_the_wedge(x64):
     u, v = r.standard_normal((2, 3))
     nrm = np.cross(u, v) / np.linalg.norm(np.cross(u, v))
     mir = np.eye(3) - 2 * np.outer(nrm, nrm)
-    c = np.asarray(W.cross_nd(np.stack([mir @ u, mir @ v])))
+    c = np.asarray(J.cross_nd(np.stack([mir @ u, mir @ v])))
     np.testing.assert_allclose(c, np.cross(u, v), atol=1e-12)
     np.testing.assert_allclose(c, -mir @ np.cross(u, v), atol=1e-12)
     # the wedge is a tensor: it transforms as M (u ^ v) M^T for the mirror too
-    np.testing.assert_allclose(np.asarray(W.wedge(mir @ u, mir @ v)), mir @ np.asarray(W.wedge(u, v)) @ mir.T, atol=1e-12)
+    np.testing.assert_allclose(np.asarray(J.wedge(mir @ u, mir @ v)), mir @ np.asarray(J.wedge(u, v)) @ mir.T, atol=1e-12)
 
 
 # ---------------------------------------------------------------- identities in n dimensions
@@ -179,7 +193,7 @@ def test_wedge_identities_in_n_dimensions(n, x64):
 def test_wedge_is_not_associative(n, x64):
     u, v, w = (jnp.asarray(x) for x in rng(30 + n).standard_normal((3, n)))
     # u (v ^ w) versus (u ^ v) w^T, in the book's row form (p. 85)
-    assert not np.allclose(np.asarray(W.row_contract(u, W.wedge(v, w))), np.asarray(W.contract(W.wedge(u, v), w)))
+    assert not np.allclose(np.asarray(J.row_contract(u, J.wedge(v, w))), np.asarray(J.contract(J.wedge(u, v), w)))
 
 
 def test_plane_normal_test_recognises_normals(x64):
@@ -187,9 +201,15 @@ def test_plane_normal_test_recognises_normals(x64):
     u, v = r.standard_normal((2, 5))
     q, _ = np.linalg.qr(np.stack([u, v, *r.standard_normal((3, 5))], 1))
     normals, inside = q[:, 2:].T, r.standard_normal(5)
-    m = W.wedge(u, v)
-    assert np.all(np.abs(np.asarray(W.contract(m, normals))) < 1e-12)
-    assert np.linalg.norm(np.asarray(W.contract(m, inside))) > 1e-3
+    m = J.wedge(u, v)
+    assert np.all(np.abs(np.asarray(J.contract(m, normals))) < 1e-12)
+    assert np.linalg.norm(np.asarray(J.contract(m, inside))) > 1e-3
+    # the 3-D test of p. 86: w x (u x v) = 0 iff w is perpendicular to u and v (exact, on integers)
+    u3, v3 = np.array([1, 2, 3]), np.array([-2, 0, 5])
+    c3 = np.asarray(J.cross_nd(jnp.asarray(np.stack([u3, v3]), jnp.float64))).round().astype(int)
+    for w in (c3, -3 * c3, np.array([1, 0, 0]), u3, u3 + c3):
+        perpendicular = w @ u3 == 0 and w @ v3 == 0
+        assert (not np.any(np.cross(w, c3))) == perpendicular, w
 
 
 @pytest.mark.parametrize("n", (4, 7))
@@ -199,39 +219,39 @@ def test_rotation_equivariance_and_reflection_sign(n, x64):
     u, v = r.standard_normal((2, 8, n))
     vs = r.standard_normal((8, n - 1, n))
     rot = lambda q, x: np.einsum("bij,b...j->b...i", q, x)
-    m = np.asarray(W.wedge(u, v))
-    np.testing.assert_allclose(np.asarray(W.wedge(rot(qs, u), rot(qs, v))), qs @ m @ np.swapaxes(qs, 1, 2), atol=1e-12)
-    c = np.asarray(W.cross_nd(vs))
-    np.testing.assert_allclose(np.asarray(W.cross_nd(rot(qs, vs))), rot(qs, c), atol=1e-10)
+    m = np.asarray(J.wedge(u, v))
+    np.testing.assert_allclose(np.asarray(J.wedge(rot(qs, u), rot(qs, v))), qs @ m @ np.swapaxes(qs, 1, 2), atol=1e-12)
+    c = np.asarray(J.cross_nd(vs))
+    np.testing.assert_allclose(np.asarray(J.cross_nd(rot(qs, vs))), rot(qs, c), atol=1e-10)
     refl = qs @ np.diag([-1.0] + [1.0] * (n - 1))  # det = -1
-    np.testing.assert_allclose(np.asarray(W.cross_nd(rot(refl, vs))), -rot(refl, c), atol=1e-10)
-    np.testing.assert_allclose(np.asarray(W.wedge(rot(refl, u), rot(refl, v))), refl @ m @ np.swapaxes(refl, 1, 2), atol=1e-12)
+    np.testing.assert_allclose(np.asarray(J.cross_nd(rot(refl, vs))), -rot(refl, c), atol=1e-10)
+    np.testing.assert_allclose(np.asarray(J.wedge(rot(refl, u), rot(refl, v))), refl @ m @ np.swapaxes(refl, 1, 2), atol=1e-12)
 
 
 @pytest.mark.parametrize("n", (2, 4, 7))
 def test_cross_nd_orthogonal_multilinear_alternating_oriented(n, x64):
     r = rng(50 + n)
     vs = r.standard_normal((16, n - 1, n))
-    c = np.asarray(W.cross_nd(vs))
+    c = np.asarray(J.cross_nd(vs))
     assert np.all(np.abs(np.einsum("bki,bi->bk", vs, c)) < 1e-11)
     np.testing.assert_allclose(np.linalg.det(np.concatenate([vs, c[:, None]], 1)), np.sum(c * c, 1), rtol=1e-9)
     np.testing.assert_allclose(np.sum(c * c, 1), np.linalg.det(vs @ np.swapaxes(vs, 1, 2)), rtol=1e-9)
-    np.testing.assert_allclose(np.linalg.norm(c, axis=1), np.asarray(W.gram_volume(vs)), rtol=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(c, axis=1), np.asarray(J.gram_volume(vs)), rtol=1e-9)
     # multilinear in the first vector
     a, b = r.standard_normal((2, 16, n))
     va, vb = vs.copy(), vs.copy()
     va[:, 0], vb[:, 0] = a, b
     vab = vs.copy()
     vab[:, 0] = 2 * a - 3 * b
-    np.testing.assert_allclose(np.asarray(W.cross_nd(vab)), 2 * np.asarray(W.cross_nd(va)) - 3 * np.asarray(W.cross_nd(vb)), atol=1e-10)
+    np.testing.assert_allclose(np.asarray(J.cross_nd(vab)), 2 * np.asarray(J.cross_nd(va)) - 3 * np.asarray(J.cross_nd(vb)), atol=1e-10)
     # the row form differs by (-1)^(n-1)
-    np.testing.assert_allclose(np.asarray(W.cross_nd_rowform(vs)), (-1) ** (n - 1) * c, atol=1e-12)
+    np.testing.assert_allclose(np.asarray(J.cross_nd_rowform(vs)), (-1) ** (n - 1) * c, atol=1e-12)
     if n > 2:  # alternating: swapping two vectors flips the sign, a repeated vector gives zero
         sw = vs[:, [1, 0, *range(2, n - 1)]]
-        np.testing.assert_allclose(np.asarray(W.cross_nd(sw)), -c, atol=1e-10)
+        np.testing.assert_allclose(np.asarray(J.cross_nd(sw)), -c, atol=1e-10)
         rep = vs.copy()
         rep[:, 1] = rep[:, 0]
-        assert np.all(np.abs(np.asarray(W.cross_nd(rep))) < 1e-10)
+        assert np.all(np.abs(np.asarray(J.cross_nd(rep))) < 1e-10)
 
 
 def test_row_form_sign_in_4d_on_the_basis():
@@ -253,7 +273,26 @@ def test_degenerate_inputs_give_zero_not_nan():
     assert np.array_equal(np.asarray(g), np.zeros(4))
 
 
+def test_norms_propagate_nan_and_inf_and_do_not_overflow_in_float32():
+    # NaN must not be swallowed by the zero-guard of the square root (it returned 0 before the review)
+    assert np.isnan(float(W.wedge_norm(jnp.full((3, 3), jnp.nan))))
+    assert np.isnan(float(W.gram_volume(jnp.array([[jnp.nan, 0.0, 0.0], [0.0, 1.0, 0.0]]))))
+    assert float(W.wedge_norm(jnp.array([[0.0, jnp.inf], [-jnp.inf, 0.0]]))) == np.inf
+    # entries whose squares overflow (1e40) or underflow (1e-48) in float32, while the norms are representable
+    for big in (1e20, 1e-24):
+        m = jnp.array([[0.0, big, 0.0], [-big, 0.0, 0.0], [0.0, 0.0, 0.0]], jnp.float32)
+        assert np.isclose(float(W.wedge_norm(m)), big, rtol=1e-6)
+    for s in (1e15, 1e-15):  # Gram entries 1e30 (fine) but det 1e60 overflows; 1e-60 underflows
+        vs = jnp.array([[s, 0.0, 0.0], [0.0, s, 0.0]], jnp.float32)
+        assert np.isclose(float(W.gram_volume(vs)), s * s, rtol=1e-6)
+    assert float(W.gram_volume(jnp.zeros((0, 3)))) == 1.0  # the empty product
+
+
 def test_bad_inputs_raise():
+    with pytest.raises(ValueError, match="broadcast"):
+        W.wedge(jnp.ones((2, 3)), jnp.ones((5, 3)))
+    with pytest.raises(ValueError, match="broadcast"):
+        W.tensor(jnp.ones((2, 3)), jnp.ones((5, 3)))
     with pytest.raises(ValueError, match="same dimension"):
         W.wedge(jnp.ones(3), jnp.ones(4))
     with pytest.raises(ValueError, match="vectors"):
