@@ -26,7 +26,7 @@ claims:
   - id: ii-9-classical-2d
     page: 89
     source: gem
-    claim: In two dimensions the algorithm coincides with any classical 4-connected straight-line drawing algorithm.
+    claim: In two dimensions the algorithm coincides with any classical 4-connected straight-line drawing algorithm (true up to the tie rule; with ties to x the classical closest-neighbour line is identical).
     status: confirmed
     tests:
       - tests/numerical/test_ndline.py::test_2d_equals_the_classical_4_connected_line
@@ -89,10 +89,12 @@ claims:
     source: code
     claim: ndline.c's common multiple, the product of the non-zero lengths in int arithmetic, serves for any end points.
     status: refuted
-    correction: "The product overflows 32-bit integers (four axes of about 300 give $8.1\\cdot10^9$) and the wrapped counters give a wrong line. The module compares $(2k_i + 1)n_j < (2k_j + 1)n_i$ exactly in 64-bit products built from 32-bit pieces, with no common multiple, for any lengths below $2^{31}$."
+    correction: "The product overflows 32-bit integers (four axes of about 300 give $8.1\\cdot10^9$) and the wrapped counters give a wrong line. A product that fits is not safe either: the counters are compared with $2l$ and end at $2l + n'_i$, so they wrap once $l$ passes about $2^{30}$ (lengths 250, 250, 200, 100: $l = 1.25\\cdot10^9$, no step at all). The module compares $(2k_i + 1)n_j < (2k_j + 1)n_i$ exactly in 64-bit products built from 32-bit pieces, with no common multiple, for any lengths below $2^{31}$."
     tests:
       - tests/numerical/test_ndline.py::test_product_common_multiple_overflows_int32_and_ours_stays_exact
+      - tests/numerical/test_ndline.py::test_c_code_fails_already_when_twice_the_product_overflows
       - tests/numerical/test_ndline.py::test_long_lines_whose_cross_products_overflow_int32
+      - tests/numerical/test_ndline.py::test_lines_of_2_to_the_31_steps_or_more_are_rejected_and_flagged_under_jit
     section: Errata
   - id: ii-9-c-end-marker
     page: 92

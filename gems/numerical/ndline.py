@@ -16,7 +16,9 @@ Implementation: a ``lax.scan`` over a fixed capacity. The state is the number of
 next axis is the one with the smallest (2 k_i + c) / n_i, compared exactly by cross-multiplication,
 (2 k_i + c) n_j < (2 k_j + c) n_i, in 64-bit products assembled from 32-bit pieces. No common multiple of the n_i is
 formed (the gem's C code multiplies all n_i together, which overflows 32-bit integers for 4-D lengths of 300), so
-any lengths below 2^31 work with plain int32 arrays and without ``jax_enable_x64``.
+any int32 end points whose lengths and total number of steps are below 2^31 work with plain int32 arrays and
+without ``jax_enable_x64``. (The C code's counters fail earlier than its product: its running minimum starts at
+twice the common multiple, which wraps once the product passes about 2^30.)
 """
 
 from __future__ import annotations
@@ -46,8 +48,9 @@ class NdLine(NamedTuple):
     sign : jax.Array, int32, shape (..., capacity)
         The direction of that step, +1 or -1; 0 after the last step.
     count : jax.Array, int32, shape (...)
-        The number of steps of the whole line, m = sum |q_i - p_i|. When ``count > capacity`` the buffer holds the
-        first ``capacity`` steps (``overflow`` is then true): nothing is dropped silently.
+        The number of steps of the whole line, m = sum |q_i - p_i| (saturated at 2^31 - 1 under ``jit``, where
+        m cannot be checked). When ``count > capacity`` the buffer holds the first ``capacity`` steps
+        (``overflow`` is then true): nothing is dropped silently.
     """
 
     axis: jax.Array
@@ -78,22 +81,42 @@ def _less(a_i, n_i, a_j, n_j):
     return (hi1 < hi2) | ((hi1 == hi2) & (lo1 < lo2))
 
 
+_I32_MIN, _I32_MAX = -(2**31), 2**31 - 1
+
+
 def _as_points(p, q):
-    p, q = jnp.asarray(p), jnp.asarray(q)
+    """Validate and convert the end points to broadcast int32 arrays.
+
+    Concrete inputs are checked *before* any conversion to int32 (which would wrap int64 values silently, and
+    saturate large floats): finite, integral, inside int32, |q_i - p_i| < 2^31 and sum_i |q_i - p_i| < 2^31.
+    Traced inputs (under ``jit``) can only be checked for shape and dtype.
+    """
+    xs = []
     for x, name in ((p, "p"), (q, "q")):
-        if x.ndim < 1:
-            raise ValueError(f"{name} must be a lattice point with shape (..., n), got shape {x.shape}")
-        if jnp.issubdtype(x.dtype, jnp.floating):
-            if is_concrete(x) and not np.all(np.asarray(x) == np.round(np.asarray(x))):
-                raise ValueError(f"{name} must have integer coordinates, got {np.asarray(x)}")
-        elif not (jnp.issubdtype(x.dtype, jnp.integer) or x.dtype == jnp.bool_):
+        if not isinstance(x, jax.Array):  # a tracer or a device array keeps its dtype; anything else via NumPy
+            x = np.asarray(x)
+        if x.ndim < 1 or x.shape[-1] < 1:
+            raise ValueError(f"{name} must be a lattice point with shape (..., n), n >= 1 (dimension), got shape {x.shape}")
+        if not (jnp.issubdtype(x.dtype, jnp.integer) or jnp.issubdtype(x.dtype, jnp.floating) or x.dtype == jnp.bool_):
             raise ValueError(f"{name} must hold integers, got dtype {x.dtype}")
+        if is_concrete(x):
+            v = np.asarray(x)
+            if v.dtype.kind == "f":  # (gems._validate.check_values lets NaN through, so test directly)
+                if not np.all(np.isfinite(v)):
+                    raise ValueError(f"{name} must have finite coordinates, got {v}")
+                if not np.all(v == np.round(v)):
+                    raise ValueError(f"{name} must have integer coordinates, got {v}")
+            if not np.all((v >= _I32_MIN) & (v <= _I32_MAX)):
+                raise ValueError(f"{name} must have int32 coordinates, in [-2^31, 2^31 - 1], got {v}")
+        xs.append(x)
+    p, q = xs
     if p.shape[-1] != q.shape[-1]:
         raise ValueError(f"p and q must have the same dimension n, got {p.shape[-1]} and {q.shape[-1]}")
     if is_concrete(p, q):
-        big = np.abs(np.asarray(q, np.int64) - np.asarray(p, np.int64))
-        check_values(lambda d: d < 2**31, big, "every |q_i - p_i| must be below 2^31")
-    p, q = jnp.broadcast_arrays(p.astype(jnp.int32), q.astype(jnp.int32))
+        lengths = np.abs(np.asarray(q).astype(np.int64) - np.asarray(p).astype(np.int64))
+        check_values(lambda d: d < 2**31, lengths, "every |q_i - p_i| must be below 2^31")
+        check_values(lambda m: m < 2**31, lengths.sum(-1), "the number of steps sum_i |q_i - p_i| must be below 2^31")
+    p, q = jnp.broadcast_arrays(jnp.asarray(p).astype(jnp.int32), jnp.asarray(q).astype(jnp.int32))
     return p, q
 
 
@@ -102,7 +125,10 @@ def _steps_one(p, q, capacity, c):
     diff = q - p
     lengths = jnp.abs(diff).astype(jnp.uint32)
     signs = jnp.where(diff < 0, -1, 1).astype(jnp.int32)
-    count = jnp.sum(jnp.abs(diff)).astype(jnp.int32)
+    count = jnp.uint32(0)
+    for i in range(n):  # saturating sum: a line of 2^31 steps or more (possible only under jit) keeps overflow true
+        count = jnp.minimum(count + lengths[i], jnp.uint32(_I32_MAX))  # both terms <= 2^31: no uint32 wrap
+    count = count.astype(jnp.int32)
 
     def step(k, _):
         active = k < lengths  # axes with steps left
@@ -125,8 +151,9 @@ def face_connected_steps(p, q, capacity: int, rule: str = "faces") -> NdLine:
 
     Parameters
     ----------
-    p, q : array_like of int, shape (..., n)
-        The end points (integer coordinates; batch dimensions broadcast). ``|q_i - p_i|`` must be below 2^31.
+    p, q : array_like of int, shape (..., n), n >= 1
+        The end points: int32 coordinates (integer dtypes, or floats with integral values; batch dimensions
+        broadcast). Each ``|q_i - p_i|`` and the number of steps ``m = sum_i |q_i - p_i|`` must be below 2^31.
     capacity : int
         Static size of the output buffer (the number of steps computed), at least 1.
     rule : {"faces", "printed"}
@@ -142,11 +169,19 @@ def face_connected_steps(p, q, capacity: int, rule: str = "faces") -> NdLine:
     Raises
     ------
     ValueError
-        Outside ``jit``: non-integer coordinates, mismatched dimensions, a bad capacity or rule, lengths of 2^31
-        or more. Inside ``jit`` the coordinates cannot be inspected; float inputs are truncated to int32.
+        Always: a shape without a last axis (or n = 0), mismatched dimensions, a non-numeric dtype, a bad capacity
+        (not a positive Python/NumPy int) or rule. Outside ``jit`` also: non-finite or non-integral coordinates,
+        coordinates outside int32 (checked before any conversion, so nothing wraps silently), a length
+        ``|q_i - p_i|`` or a total ``m`` of 2^31 or more.
 
     Notes
     -----
+    Under ``jit`` the values cannot be inspected. Floats are converted to int32 as by ``astype`` (truncated
+    toward zero; NaN and out-of-range values give unspecified integers), and a length of 2^31 or more wraps:
+    garbage in, garbage out, but never an out-of-bounds access. A line of 2^31 steps or more (lengths such as
+    2^30 and 2^30, which only ``jit`` lets through) gets ``count = 2^31 - 1``, saturated, so ``overflow`` stays
+    true. A line longer than ``capacity`` is truncated to its first ``capacity`` steps with ``overflow`` true.
+
     Each step costs n - 1 exact comparisons; no common multiple of the lengths is formed, so there is no overflow
     for any lengths below 2^31 (the C code's product of the lengths overflows int32 already for four axes of
     length 300), and nothing is written past the end (the C code's final call writes ``D[-1]``).
@@ -184,6 +219,7 @@ def face_connected_points(p, q, capacity: int, rule: str = "faces"):
     Parameters
     ----------
     p, q : array_like of int, shape (..., n)
+        As in :func:`face_connected_steps` (int32 coordinates; lengths and their sum below 2^31).
     capacity : int
         Number of steps computed (static); the output has ``capacity + 1`` points.
     rule : {"faces", "printed"}
@@ -196,6 +232,11 @@ def face_connected_points(p, q, capacity: int, rule: str = "faces"):
         last point reached is repeated (``q`` itself when the line fits).
     count : jax.Array, int32, shape (...)
         The number of steps of the whole line (``count + 1`` voxels); more than ``capacity`` means truncation.
+
+    Raises
+    ------
+    ValueError
+        As :func:`face_connected_steps`; under ``jit`` the same rules apply.
     """
     if isinstance(capacity, bool) or not isinstance(capacity, (int, np.integer)) or capacity < 1:
         raise ValueError(f"capacity must be a positive int (static), got {capacity!r}")

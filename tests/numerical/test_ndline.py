@@ -281,6 +281,18 @@ def test_product_common_multiple_overflows_int32_and_ours_stays_exact():
     assert as_list(ours) == exact
 
 
+def test_c_code_fails_already_when_twice_the_product_overflows():
+    # the product 1.25e9 fits in int32, but Incr's running minimum starts at 2 cm = 2.5e9 (and the counters end at
+    # 2 cm + cm / n_i), which wrap: the C's limit is about 2^30, not 2^31
+    p, q = [0, 0, 0, 0], [250, -250, 200, 100]
+    cm = 250 * 250 * 200 * 100
+    assert 2**30 < cm < 2**31 - 1 and 2 * cm > 2**31 - 1
+    exact = rational_steps(p, q)
+    assert NdlineC(p, q, bits32=False).run(10**4) == exact
+    assert NdlineC(p, q, bits32=True).run(10**4) == []  # the wrapped 2 cm is negative: no counter is below it
+    assert as_list(L.face_connected_steps(jnp.array(p), jnp.array(q), 1200)) == exact  # same shape as above
+
+
 def test_long_lines_whose_cross_products_overflow_int32():
     # (2k + 1) * n_j reaches 2 * 70000 * 69999 > 2^32: plain int32 cross-multiplication would wrap
     p, q = np.array([5, -7]), np.array([70005, 69992])
@@ -331,6 +343,41 @@ def test_bad_inputs_raise():
         L.face_connected_steps(np.array([-(2**30), 0]), np.array([2**30 + 5, 0]), 4)
     with pytest.raises(ValueError, match="integers"):
         L.face_connected_steps(jnp.array([1j, 0]), jnp.array([1, 2]), 4)
+
+
+def test_lines_of_2_to_the_31_steps_or_more_are_rejected_and_flagged_under_jit():
+    big = 2**31 - 1  # each length is allowed, their sum m is not an int32
+    with pytest.raises(ValueError, match="2\\^31"):
+        L.face_connected_steps(np.array([0, 0]), np.array([big, big]), 4)
+    with pytest.raises(ValueError, match="2\\^31"):
+        L.face_connected_points(np.array([0, 0, 0]), np.array([big, big, 2]), 4)
+    # under jit nothing can be raised: the count saturates at 2^31 - 1, so the truncation is still reported
+    line = jax.jit(lambda a, b: L.face_connected_steps(a, b, 4))(jnp.array([0, 0]), jnp.array([big, big]))
+    assert int(line.count) == 2**31 - 1 and bool(line.overflow)
+    assert np.asarray(line.axis).tolist() == [0, 1, 0, 1]  # the prefix is still right (ties to the smaller axis)
+    one = L.face_connected_steps(np.array([0, 0]), np.array([big, 0]), 4)  # the longest legal line
+    assert int(one.count) == big and bool(one.overflow) and np.asarray(one.axis).tolist() == [0] * 4
+
+
+def test_coordinates_that_are_not_finite_int32_values_raise():
+    for p, q in [
+        (np.array([2**33, 0]), np.array([2**33 + 3, 0])),  # int64 beyond int32: would wrap silently
+        (np.array([2**32 - 5, 0], np.uint32), np.array([2**32 - 2, 0], np.uint32)),
+        (np.array([1e10, 0.0]), np.array([1e10 + 2, 0.0])),  # floats beyond int32: would saturate
+        (np.array([-(2**31) - 1, 0]), np.array([0, 0])),
+    ]:
+        with pytest.raises(ValueError, match="int32"):
+            L.face_connected_steps(p, q, 4)
+    for bad in (np.inf, -np.inf, np.nan):
+        with pytest.raises(ValueError, match="finite"):
+            L.face_connected_points(np.array([bad, 0.0]), np.array([0.0, 0.0]), 4)
+    with pytest.raises(ValueError, match="dimension"):
+        L.face_connected_steps(np.zeros(0, np.int32), np.zeros(0, np.int32), 4)
+    with pytest.raises(ValueError, match="integers"):
+        L.face_connected_steps(np.array(["a", "b"]), np.array([1, 2]), 4)
+    # the extremes of int32 are fine when the line itself is short
+    lo, hi = -(2**31), 2**31 - 1
+    assert as_list(L.face_connected_steps(np.array([lo, hi]), np.array([lo + 1, hi - 2]), 4)) == [(1, -1), (0, 1), (1, -1)]
 
 
 def test_jit_vmap_and_broadcasting_agree_with_the_batched_call():
