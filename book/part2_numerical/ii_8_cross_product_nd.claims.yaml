@@ -153,4 +153,4 @@ claims:
       - tests/numerical/test_wedge.py::test_plane_normal_test_recognises_normals
       - tests/numerical/test_wedge.py::test_cross_nd_orthogonal_multilinear_alternating_oriented
       - tests/numerical/test_wedge.py::test_cross_nd_equals_exact_cofactor_determinants_and_gram_volume
-    section: The cross product of $n-1$ vectors
+    section: The generalised cross product
