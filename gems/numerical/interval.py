@@ -309,18 +309,6 @@ def _outward(lo, e_lo, hi, e_hi):
     return r[0], -r[1]
 
 
-def _min_max(vals, exact):
-    """Lower bound of the smallest and upper bound of the largest of stacked correctly rounded values.
-
-    The stacked form keeps the traced program small (what matters inside ``first_root``'s loop, where
-    XLA:CPU's cost is per operation and step); for huge flat batches it is several times slower than
-    elementwise chains.
-    """
-    k = vals.shape[0]
-    r = _down(jnp.concatenate([vals, -vals]), jnp.concatenate([exact, exact]))
-    return jnp.min(r[:k], axis=0), -jnp.min(r[k:], axis=0)
-
-
 def _empty_if(res: Interval, cond) -> Interval:
     nan = jnp.asarray(jnp.nan, res.lo.dtype)
     return Interval(jnp.where(cond, nan, res.lo), jnp.where(cond, nan, res.hi))
@@ -369,19 +357,23 @@ def _prod(a, b):
     return jnp.where(zero, jnp.zeros_like(a * b), a * b), zero  # 0 · inf = 0 for interval endpoints
 
 
+@_kernel()
 def mul(x, y) -> Interval:
     """``[a, b] · [c, d] = [min, max]`` of the four endpoint products, rounded outward.
 
-    Each product is rounded once, then moved one ulp outward (not moved when it is an exact zero);
-    the minimum of the lowered products and the maximum of the raised ones are the endpoints.
-    ``0 · ∞`` counts as 0, so unbounded intervals work.
+    Each product is rounded once; the smallest is moved one ulp down and the largest one ulp up
+    (``nextafter`` is monotone, so this equals the min of the four lowered products and the max of the
+    four raised ones), and neither moves when every product equal to it is an exact zero. ``0 · ∞``
+    counts as 0, so unbounded intervals work. Written as one chain of elementwise operations (no
+    stacking), so XLA fuses it into a single loop: a small multiple of a plain product.
     """
     x, y = _pair(x, y)
-    a, b = jnp.broadcast_arrays(x.lo, x.hi)
-    c, d = jnp.broadcast_arrays(y.lo, y.hi)
-    a, b, c, d = jnp.broadcast_arrays(a, b, c, d)
-    vals, exact = _prod(jnp.stack([a, a, b, b]), jnp.stack([c, d, c, d]))
-    lo, hi = _min_max(vals, exact)
+    a, b, c, d = jnp.broadcast_arrays(x.lo, x.hi, y.lo, y.hi)
+    (p1, e1), (p2, e2), (p3, e3), (p4, e4) = _prod(a, c), _prod(a, d), _prod(b, c), _prod(b, d)
+    lo = jnp.minimum(jnp.minimum(p1, p2), jnp.minimum(p3, p4))
+    hi = jnp.maximum(jnp.maximum(p1, p2), jnp.maximum(p3, p4))
+    inexact_at = lambda v: ((p1 == v) & ~e1) | ((p2 == v) & ~e2) | ((p3 == v) & ~e3) | ((p4 == v) & ~e4)
+    lo, hi = _down(lo, ~inexact_at(lo)), _up(hi, ~inexact_at(hi))
     return _empty_if(Interval(lo, hi), is_empty(x) | is_empty(y))
 
 
@@ -679,11 +671,23 @@ _SEARCHING = -1
 def first_root(f, df, t_lo, t_hi, *, tol=None, capacity: int = 64, max_steps: int = 400):
     """The first (smallest) zero of ``F`` in ``[t_lo, t_hi]``, enclosed by a certified interval.
 
-    Branch and bound with interval Newton on a fixed-capacity stack (``lax.while_loop``, so it works
-    under ``jit`` and ``vmap``): the stack holds sub-intervals still to examine, leftmost on top. A
-    popped ``T`` is discarded when ``0 ∉ F(T)`` or when its Newton step is empty (both are proofs of "no
-    zero in T"); when ``0 ∉ F'(T)`` and the Newton image ``N(T)`` lies inside ``T``, ``T`` holds exactly one
-    zero (Moore's existence test) and is refined by Newton steps; otherwise ``T`` is halved.
+    Depth-first branch and bound with interval Newton on a fixed-capacity stack (``lax.while_loop``, so
+    it works under ``jit`` and ``vmap``; a vmapped batch of rays loops until its slowest ray is done).
+    The stack holds sub-intervals still to examine, leftmost on top. For the popped box ``T`` with
+    midpoint ``m``, ``F'`` is enclosed over ``T'``, ``T`` widened by 1/64 of its width on each side
+    (epsilon-inflation, clipped to ``[t_lo, t_hi]``), and ``N = m - F(m) / F'(T')``:
+
+    * ``0 ∉ F(T)``, or ``0 ∉ F'(T')`` and ``N ∩ T = ∅``: no zero in ``T`` (a proof), discard it;
+    * ``0 ∉ F'(T')`` and ``N ⊆ T'``: ``T'`` holds exactly one zero (Moore's existence test) and, as
+      everything left of ``T`` was excluded before, it is the first one: refine ``N ∩ T'`` by Newton
+      steps until they stop contracting, then stop with ``CERTIFIED``;
+    * ``0 ∉ F'(T')`` otherwise: go on with ``N ∩ T`` if it is under 3/4 of ``T``'s width, else halve it;
+    * ``0 ∈ F'(T')`` and ``0 ∉ F(m)``: the extended Newton step is two half-lines whose gap contains
+      ``m`` and holds no zero; the (at most two) pieces of ``T`` outside the gap are pushed, left on
+      top; ``0 ∈ F(m)``: halve ``T`` at ``m``.
+
+    A simple zero is thus certified after a few dozen steps; a multiple zero (a tangent ray) cannot be
+    separated from a near miss by interval evaluation and ends as ``POSSIBLE`` (or ``GAVE_UP``).
 
     Parameters
     ----------
@@ -732,35 +736,65 @@ def first_root(f, df, t_lo, t_hi, *, tol=None, capacity: int = 64, max_steps: in
     def cond(s):
         return (s["status"] == _SEARCHING) & (s["steps"] < max_steps)
 
+    inf = jnp.asarray(jnp.inf, dt)
+    slots = jnp.arange(capacity, dtype=jnp.int32)
+
     def body(s):
         n = s["n"] - 1  # pop the top (leftmost) box
         x = Interval(s["lo"][n], s["hi"][n])
         fx, fm, m = _f_at_box_and_midpoint(f, x)
-        dx = df(x)
+        # epsilon-inflation: F' is enclosed over T' ⊇ T (1/64 wider each side, inside [t_lo, t_hi]), so the
+        # existence test N(T') ⊆ T' also certifies a zero sitting on an endpoint of T (a split point)
+        delta = (x.hi - x.lo) * (1.0 / 64)
+        xi = Interval(jnp.maximum(x.lo - delta, t_lo), jnp.minimum(x.hi + delta, t_hi))
+        dx = df(xi)
         nimg = sub(m, div(fm, dx))
         nx = intersect(x, nimg)
         dx_ok = (dx.lo > 0) | (dx.hi < 0)
         use_n = dx_ok & ~is_empty(nx)
         y = Interval(jnp.where(use_n, nx.lo, x.lo), jnp.where(use_n, nx.hi, x.hi))
         cert = s["cert"]
-        # search mode
-        discard = (contains(fx, zero) == FALSE) | (dx_ok & is_empty(nx))
-        unique = ~discard & dx_ok & (nimg.lo >= x.lo) & (nimg.hi <= x.hi)
-        small = ~discard & ~unique & (width(y) <= tol)
-        split = ~discard & ~unique & ~small
-        full = split & (n + 2 > capacity)
-        # refinement mode (the box holds exactly one zero): Newton until nothing changes
-        progress = use_n & (width(y) < 0.75 * width(x))  # stop when Newton no longer contracts
-        push_y = jnp.where(cert, progress, unique)
+        # 0 ∈ F'(T) and 0 ∉ F(m): the extended Newton step m - F(m) / F'(T) is two half-lines; the gap
+        # between them contains m and is proved free of zeros. L = [T.lo, left_hi], R = [right_lo, T.hi].
+        q = sub(Interval(m.lo[None], m.hi[None]),
+                div(Interval(fm.lo[None], fm.hi[None]), point(jnp.stack([dx.lo, dx.hi]))))
+        qc, qd = Interval(q.lo[0], q.hi[0]), Interval(q.lo[1], q.hi[1])  # m - F(m)/c, m - F(m)/d
+        fm_pos, fm_neg, c_neg, d_pos = fm.lo > 0, fm.hi < 0, dx.lo < 0, dx.hi > 0
+        left_hi = jnp.where(fm_pos, jnp.where(d_pos, qd.hi, -inf), jnp.where(fm_neg, jnp.where(c_neg, qc.hi, -inf), m.lo))
+        right_lo = jnp.where(fm_pos, jnp.where(c_neg, qc.lo, inf), jnp.where(fm_neg, jnp.where(d_pos, qd.lo, inf), m.lo))
+        bad = jnp.isnan(left_hi) | jnp.isnan(right_lo) | is_empty(dx) | is_empty(fm)  # fall back to bisection
+        left_hi, right_lo = jnp.where(bad, m.lo, left_hi), jnp.where(bad, m.lo, right_lo)
+        # when 0 ∉ F'(T) and Newton does not contract enough: bisect the Newton image y
         ym = midpoint(y)
+        left_hi, right_lo = jnp.where(dx_ok, ym, left_hi), jnp.where(dx_ok, ym, right_lo)
+        L = Interval(y.lo, jnp.minimum(left_hi, y.hi))
+        R = Interval(jnp.maximum(right_lo, y.lo), y.hi)
+        has_l, has_r = left_hi >= y.lo, right_lo <= y.hi
+        # search mode
+        discard = (contains(fx, zero) == FALSE) | (dx_ok & is_empty(nx)) | (~dx_ok & ~has_l & ~has_r)
+        unique = ~cert & ~discard & dx_ok & (nimg.lo >= xi.lo) & (nimg.hi <= xi.hi)
+        # T' holds exactly one zero, and none lies left of T (proved before): it is the first zero; keep N ∩ T'
+        y = Interval(jnp.where(unique, jnp.maximum(nimg.lo, xi.lo), y.lo), jnp.where(unique, jnp.minimum(nimg.hi, xi.hi), y.hi))
+        small = ~discard & ~unique & (width(y) <= tol)
+        act = ~discard & ~unique & ~small
+        newton_again = act & use_n & (width(y) < 0.75 * width(x))  # Newton contracts: keep y, one box
+        two = act & ~newton_again & has_l & has_r
+        # refinement mode (the box holds exactly one zero): Newton until it no longer contracts
+        progress = use_n & (width(y) < 0.75 * width(x))
+        one_y = jnp.where(cert, progress, unique | newton_again)
+        one_side = act & ~newton_again & ~two  # exactly one of L, R survives
+        k = jnp.where(one_y | (~cert & one_side), 1, jnp.where(~cert & two, 2, 0)).astype(jnp.int32)
+        # the deeper slot gets y, R (when two) or the one surviving piece; the top slot gets L
+        a_lo = jnp.where(one_y, y.lo, jnp.where(two | has_r & ~has_l, R.lo, L.lo))
+        a_hi = jnp.where(one_y, y.hi, jnp.where(two | has_r & ~has_l, R.hi, L.hi))
+        full = n + k > capacity
         top = jnp.minimum(n + 1, capacity - 1)
         lo, hi = s["lo"], s["hi"]
-        lo_split, hi_split = lo.at[n].set(ym).at[top].set(y.lo), hi.at[n].set(y.hi).at[top].set(ym)
-        lo_push, hi_push = lo.at[n].set(y.lo), hi.at[n].set(y.hi)
-        do_split = ~cert & split & ~full
-        lo = jnp.where(do_split, lo_split, jnp.where(push_y, lo_push, lo))
-        hi = jnp.where(do_split, hi_split, jnp.where(push_y, hi_push, hi))
-        new_n = jnp.where(do_split, n + 2, jnp.where(push_y, n + 1, n))
+        keep = (k > 0) & ~full
+        at_n, at_top = keep & (slots == n), keep & (k == 2) & (slots == top)  # elementwise, no scatter
+        lo = jnp.where(at_n, a_lo, jnp.where(at_top, L.lo, lo))
+        hi = jnp.where(at_n, a_hi, jnp.where(at_top, L.hi, hi))
+        new_n = jnp.where(full, n + 1, n + k)
         searching = jnp.int32(_SEARCHING)
         status_search = jnp.where(small, POSSIBLE, jnp.where(full, GAVE_UP, jnp.where(discard & (n == 0), NO_ROOT, searching)))
         status = jnp.where(cert, jnp.where(progress, searching, CERTIFIED), status_search).astype(jnp.int32)

@@ -443,7 +443,9 @@ def test_no_root_is_ever_lost_on_random_quartics(x64):
             assert status[i] in (iv.POSSIBLE, iv.GAVE_UP), (i, status[i])
             if status[i] == iv.POSSIBLE:
                 assert lo[i] <= first <= hi[i] or hi[i] < first, (i, first, lo[i], hi[i])
-    assert np.mean(status == iv.CERTIFIED) > 0.5 and simple_cert >= 0.9 * simple_total  # measured: 455 of 486
+    # interval Newton with the extended (two-piece) step and epsilon-inflation certifies every simple first
+    # root (measured: 486 of 486; plain bisection with the strict test N(T) ⊆ T managed 455)
+    assert np.mean(status == iv.CERTIFIED) > 0.5 and simple_cert == simple_total
 
 
 def _torus_coeffs(o, d, R, r):
@@ -499,6 +501,7 @@ def test_ray_torus_first_hit_matches_numpy_roots(x64):
         else:  # grazing rays
             assert status[i] in (iv.POSSIBLE, iv.GAVE_UP)
     assert hits > n // 4 and np.sum(status == iv.NO_ROOT) > n // 10
+    assert np.sum(status == iv.GAVE_UP) <= 2, np.sum(status == iv.GAVE_UP)  # at most a grazing ray or two
 
 
 def test_ray_sphere_first_hit_is_the_near_side():
