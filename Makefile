@@ -61,7 +61,8 @@ test-notebooks-alt: $(STAMP)
 # Re-execute notebooks in place, top to bottom in one kernel: make execute NB="book/part3_modeling/iii_6_*.ipynb"
 execute: $(STAMP)
 	for nb in $(NB); do $(BIN)/jupyter nbconvert --to notebook --execute --inplace \
-		--ExecutePreprocessor.timeout=900 --ExecutePreprocessor.kernel_name=python3 "$$nb" || exit 1; done
+		--ExecutePreprocessor.timeout=900 --ExecutePreprocessor.kernel_name=python3 \
+		--ExecutePreprocessor.store_widget_state=False "$$nb" || exit 1; done
 
 book: $(STAMP)
 	$(BIN)/python -m booktools.claims --check

@@ -70,6 +70,9 @@ def test_notebook_is_stored_executed_in_order_without_errors(path):
             if out.get("output_type") == "stream" and out.get("name") == "stderr":
                 pytest.fail(f"{path.name} stores stderr output: {''.join(out.get('text', ''))[:200]}")
     assert nb["metadata"].get("kernelspec", {}).get("name") == "python3"
+    # Stored widget state makes the built page load require.js from a CDN (myst-nb's ipywidgets support): the
+    # book must read offline, and its widgets are for people running the notebook (`make execute` stores none).
+    assert "widgets" not in nb["metadata"], f"{path.name} stores ipywidgets state (the page would need the network)"
 
 
 CHAPTERS = [p for p in NOTEBOOKS if re.match(r"^[iv]+_\d+_", p.stem)]
