@@ -94,6 +94,16 @@ def _scaled(d, R):
     return d * inv[..., None], R * inv
 
 
+def _increment(dxdy, R, law, screen):
+    """The increment scaled as in :func:`_scaled`, its axis direction ``u`` (unnormalised), ``s = |d|²`` and
+    the law's coefficients ``(a, b, c, h)`` of :func:`_coefficients`."""
+    d = _d(dxdy)
+    R = _radius(R, d.dtype)
+    d, R = _scaled(d, R)
+    s = jnp.sum(d * d, axis=-1)
+    return d, _perp(d, screen), s, _coefficients(s, R, law)
+
+
 def _cut(dtype):
     # below this value of s the Taylor polynomials are exact to rounding (next term < eps · value)
     return jnp.finfo(dtype).eps ** 0.5
@@ -197,12 +207,7 @@ def rolling_matrix(dxdy, R=100.0, law: str = "atan", screen: str = "y-up") -> ja
     ``R`` is not detected: ``R < 0`` gives the rotation by ``π - arctan(dr/|R|)`` (atan law), ``R = 0``
     gives NaN at ``dr = 0``.
     """
-    d = _d(dxdy)
-    R = _radius(R, d.dtype)
-    d, R = _scaled(d, R)
-    u = _perp(d, screen)
-    s = jnp.sum(d * d, axis=-1)
-    a, b, _, _ = _coefficients(s, R, law)
+    d, u, s, (a, b, _, _) = _increment(dxdy, R, law, screen)
     ux, uy, uz = u[..., 0], u[..., 1], u[..., 2]
     one = jnp.ones_like(s)
     rows = [
@@ -220,12 +225,7 @@ def rolling_quaternion(dxdy, R=100.0, law: str = "atan", screen: str = "y-up") -
     of ``arctan(dr/R)`` needs no trigonometry and no division by ``dr``. Parameters as for
     :func:`rolling_matrix`; ``quaternion.to_matrix`` of the result equals :func:`rolling_matrix`.
     """
-    d = _d(dxdy)
-    R = _radius(R, d.dtype)
-    d, R = _scaled(d, R)
-    u = _perp(d, screen)
-    s = jnp.sum(d * d, axis=-1)
-    _, _, c, h = _coefficients(s, R, law)
+    d, u, s, (_, _, c, h) = _increment(dxdy, R, law, screen)
     return jnp.concatenate([c[..., None], h[..., None] * u], axis=-1)
 
 
@@ -399,12 +399,7 @@ def o4_rolling_matrix(dxdy, R=100.0, sign: int = +1, law: str = "atan", screen: 
     ``n`` and ``θ`` come from the mouse increment as in :func:`rolling_matrix`. ``R⁺(d)`` commutes with
     ``R⁻(d')`` for all increments; together they reach every rotation of 4-space.
     """
-    d = _d(dxdy)
-    R = _radius(R, d.dtype)
-    d, R = _scaled(d, R)
-    u = _perp(d, screen)
-    s = jnp.sum(d * d, axis=-1)
-    a, b, _, _ = _coefficients(s, R, law)
+    d, u, s, (a, b, _, _) = _increment(dxdy, R, law, screen)
     G = o4_generators(sign, d.dtype)
     cos = 1.0 - b * s  # cos θ = 1 - (1 - cos θ)
     nL = jnp.einsum("...i,ijk->...jk", a[..., None] * u, G)  # sin θ (n·L±) = (sin θ/dr) (u·L±)
