@@ -14,6 +14,7 @@ from jax.test_util import check_grads
 from scipy.stats import special_ortho_group
 
 from gems.numerical import wedge as W
+from tests.exact import fraction_det
 
 DIMS = (3, 4, 7)
 
@@ -32,28 +33,10 @@ class J:
     gram_volume = staticmethod(jax.jit(W.gram_volume))
 
 
-def frac_det(rows):
-    """Exact determinant of a square matrix of integers/Fractions by Gaussian elimination."""
-    a = [[Fraction(x) for x in r] for r in rows]
-    n, det = len(a), Fraction(1)
-    for c in range(n):
-        p = next((r for r in range(c, n) if a[r][c] != 0), None)
-        if p is None:
-            return Fraction(0)
-        if p != c:
-            a[c], a[p] = a[p], a[c]
-            det = -det
-        det *= a[c][c]
-        for r in range(c + 1, n):
-            f = a[r][c] / a[c][c]
-            a[r] = [x - f * y for x, y in zip(a[r], a[c])]
-    return det
-
-
 def frac_cross(vs):
     """Exact generalised cross product: c_i = det[v_1; ...; v_{n-1}; e_i] (Fraction)."""
     n = len(vs[0])
-    return [frac_det([list(v) for v in vs] + [[int(i == j) for j in range(n)]]) for i in range(n)]
+    return [fraction_det([list(v) for v in vs] + [[int(i == j) for j in range(n)]]) for i in range(n)]
 
 
 def rng(seed=0):
@@ -74,10 +57,10 @@ def test_cross_nd_equals_exact_cofactor_determinants_and_gram_volume(n, x64):
         assert [Fraction(int(round(x))) for x in got[k]] == exact
         scale = max(1.0, float(max(abs(c) for c in exact)))
         assert np.max(np.abs(got[k] - np.array([float(c) for c in exact]))) <= (0 if n <= 4 else 1e-12 * scale)
-        gram = frac_det([[sum(Fraction(int(a)) * int(b) for a, b in zip(p, q)) for q in vs[k]] for p in vs[k]])
+        gram = fraction_det([[sum(Fraction(int(a)) * int(b) for a, b in zip(p, q)) for q in vs[k]] for p in vs[k]])
         assert sum(c * c for c in exact) == gram  # |c|^2 = det(V V^T), exactly
         assert all(sum(c * int(x) for c, x in zip(exact, v)) == 0 for v in vs[k])  # orthogonal, exactly
-        assert frac_det([list(map(int, v)) for v in vs[k]] + [exact]) == gram  # positively oriented frame
+        assert fraction_det([list(map(int, v)) for v in vs[k]] + [exact]) == gram  # positively oriented frame
 
 
 @pytest.mark.parametrize("n", DIMS)

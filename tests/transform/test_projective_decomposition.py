@@ -13,6 +13,7 @@ from jax.test_util import check_grads
 
 from gems.transform import affine_decomposition as ad
 from gems.transform import projective_decomposition as pd
+from tests.exact import fraction_det
 
 # ---------------------------------------------------------------------------------------------
 # helpers
@@ -60,24 +61,6 @@ def fT(A):
 
 def fdot(a, b):
     return sum(x * y for x, y in zip(a, b))
-
-
-def fdet(A):
-    """Determinant by fraction-exact Gaussian elimination."""
-    A = [list(r) for r in A]
-    n, det = len(A), F(1)
-    for c in range(n):
-        p = next((r for r in range(c, n) if A[r][c] != 0), None)
-        if p is None:
-            return F(0)
-        if p != c:
-            A[c], A[p] = A[p], A[c]
-            det = -det
-        det *= A[c][c]
-        for r in range(c + 1, n):
-            f = A[r][c] / A[c][c]
-            A[r] = [A[r][k] - f * A[c][k] for k in range(n)]
-    return det
 
 
 def fsolve(A, b):
@@ -132,7 +115,7 @@ def random_rational_projective(rng, singular):
     while True:
         M = [[F(int(rng.integers(-9, 10)), int(rng.integers(1, 4))) for _ in range(4)] for _ in range(4)]
         L = [r[:3] for r in M[:3]]
-        if fdet(L) == 0:
+        if fraction_det(L) == 0:
             continue
         if singular:  # d = T Ω^t, so that d* = 0
             N = [M[i][3] for i in range(3)]
@@ -216,7 +199,7 @@ def test_exact_rational_decomposition_2():
         A = [L[0] + [F(0)], L[1] + [F(0)], L[2] + [F(0)], T + [F(1)]]
         Ms = [[F(int(i == j)) for j in range(3)] + [omega[i]] for i in range(3)] + [[F(0)] * 3 + [dstar]]
         assert fmat(A, Ms) == Mrow
-        assert fdet(Mrow) == fdet(L) * dstar
+        assert fraction_det(Mrow) == fraction_det(L) * dstar
         with jax.enable_x64(True):
             f = to_np(pd.affine_then_projective(np.array(fT(Mrow), dtype=np.float64)))
         np.testing.assert_allclose(f.omega, [float(x) for x in omega], rtol=1e-12)
@@ -343,7 +326,7 @@ def test_exact_rational_decompositions_3_and_4():
     rng = np.random.default_rng(8)
     for _ in range(8):
         Mrow = random_rational_projective(rng, singular=True)
-        assert fdet(Mrow) == 0
+        assert fraction_det(Mrow) == 0
         L = [r[:3] for r in Mrow[:3]]
         N = [Mrow[i][3] for i in range(3)]
         T, d = Mrow[3][:3], Mrow[3][3]
